@@ -62,40 +62,48 @@ def test_tooth_on_body_over_tooth_numbers_hubs_and_modules():
 
 
 def _whole_gear_refinement(z, hub):
-    """Own and neighbour compliances [m/N] of a bored gear on coarse / default / fine meshes."""
+    """Own and neighbour compliances [m/N] and the rim's mean rotation [rad m/N] of a bored gear on coarse /
+    default / fine meshes (each halving every element, the hub circle's polygon included), and the exact
+    rotation of the annulus under the load's torque."""
     from helixdyn.contact.fe.whole_gear import whole_gear_compliance
     from helixdyn.contact.sweep import pitch_rolls
+    from helixdyn.gear.body import torsion_compliance
     pair, gear = bored_gear_pair(z, 5.0, hub)
     values = [whole_gear_compliance(pair, gear, hub * pair.root_radius(gear), [pitch_rolls(pair)[0]], (0, 1),
                                     resolution=res) for res in ("coarse", "default", "fine")]
     own = np.array([v.own[0] for v in values])
     near = np.array([v.deflection[0, 1] for v in values])
-    print(z, hub, own * 1e9, near * 1e9)
-    return own, near
+    rotation = np.array([abs(v.rim_rotation[0]) for v in values])
+    exact = pair.base_radius(gear) * torsion_compliance([hub * pair.root_radius(gear), values[0].rim_radius], [1.0],
+                                                        gear.material.shear_modulus)
+    print(z, hub, own * 1e9, near * 1e9, rotation / exact - 1)
+    return own, near, rotation, exact
+
+
+def _observed_order(values):
+    """Observed order p of three values on meshes halved in turn, and the Richardson estimate of the middle
+    (default) value's error relative to the limit."""
+    p = math.log2((values[1] - values[0]) / (values[2] - values[1]))
+    limit = values[2] + (values[2] - values[1]) / (2**p - 1)
+    return p, abs(values[1] / limit - 1)
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("z, hub", [(20, 0.3), pytest.param(60, 0.5, marks=pytest.mark.xfail(
-    strict=True, reason="the error falls 3.7-fold per halving, not fivefold: 25.499, 25.693, 25.745 nm/kN "
-                        "coarse/default/fine (default 0.20 % off fine)"))])
+@pytest.mark.parametrize("z, hub", [(20, 0.3), (60, 0.5)])
 def test_whole_gear_fe_converges(z, hub):
-    """Own compliance on coarse / default / fine meshes: monotone, the error falling at least fivefold per halving,
-    default within 0.3 % of fine."""
-    own, _ = _whole_gear_refinement(z, hub)
-    assert own[0] < own[1] < own[2]
-    assert own[2] - own[1] < 0.2 * (own[1] - own[0])  # the error falls at least fivefold per halving
-    assert abs(own[1] / own[2] - 1) < 0.003
-    assert math.isfinite(own[2])
-
-
-@pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="the neighbour compliance converges non-monotonically: z = 20, hub 0.3: "
-                                       "17.077, 17.121, 17.038 nm/kN coarse/default/fine, default 0.49 % off fine")
-def test_whole_gear_fe_neighbour_compliance_converges():
-    """The neighbouring tooth's compliance (the body's coupling) on the same meshes: default within 0.3 % of fine."""
-    for z, hub in ((20, 0.3), (60, 0.5)):
-        _, near = _whole_gear_refinement(z, hub)
-        assert abs(near[1] / near[2] - 1) < 0.003
+    """Own and neighbour compliance on coarse / default / fine meshes: monotone, at an observed order between 1.5
+    and 3 — order 2 is the straight-sided quadratic triangles' on the curved boundaries (hub circle, fillets,
+    flanks), whose polygon error falls fourfold per halving (the rim rotation against the annulus's exact
+    torsion shows it alone: a geometry error) — and the default within 0.3 % of the Richardson limit."""
+    own, near, rotation, exact = _whole_gear_refinement(z, hub)
+    for values in (own, near):
+        assert np.all(np.diff(values) != 0) and np.all(np.sign(np.diff(values)) == np.sign(values[1] - values[0]))
+        order, error = _observed_order(values)
+        print(f"order {order:.2f}, default's Richardson error {100 * error:.3f} %")
+        assert 1.5 <= order <= 3.0
+        assert error < 0.003
+    assert np.all(np.diff(rotation) < 0) and rotation[2] > exact  # the polygon's hub is inside the circle
+    assert (rotation[1] - exact) < 0.4 * (rotation[0] - exact) and abs(rotation[2] / exact - 1) < 0.002
 
 
 def test_thin_rim_raises_the_lste_by_the_compliance_change():

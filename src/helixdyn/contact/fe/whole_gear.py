@@ -40,11 +40,13 @@ class DiscResolution:
     fillet_columns: int = 2
     rim_rows: int = 3
     grading: float = 1.3  # growth of the radial step per body ring
+    ring_nodes: int = 24  # fewest nodes on a body ring (the hub circle's polygon)
 
     def refined(self, factor: int) -> DiscResolution:
         """Every count × `factor` (and the grading's root), for refinement studies."""
         return DiscResolution(f"{self.name}x{factor}", self.tooth_rows * factor, self.tooth_columns * factor,
-                              self.fillet_columns * factor, self.rim_rows * factor, self.grading ** (1 / factor))
+                              self.fillet_columns * factor, self.rim_rows * factor, self.grading ** (1 / factor),
+                              self.ring_nodes * factor)
 
 
 #: coarse: 1–5 % stiff (tests of trends only); default: within 0.1–0.2 % of fine (the reference); fine: the
@@ -167,7 +169,7 @@ def whole_gear_mesh(pair: GearPair, gear: Gear, hub_radius: float, resolution="d
     while r > hub_radius + 1e-12:
         h *= res.grading
         r_next = hub_radius if r - h < hub_radius + 0.5 * h else r - h
-        n_next = int(min(outer.size, max(24, math.ceil(2 * math.pi * r_next / h))))
+        n_next = int(min(outer.size, max(res.ring_nodes, math.ceil(2 * math.pi * r_next / h))))
         ang = top_a[0] + np.arange(n_next) * 2 * math.pi / n_next
         inner = add(np.full(n_next, r_next), ang)
         tris.append(_zip(outer, outer_a, inner, ang))
