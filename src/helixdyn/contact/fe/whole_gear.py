@@ -52,9 +52,9 @@ class DiscResolution:
 #: coarse: 1–5 % stiff (tests of trends only); default: within 0.1–0.2 % of fine (the reference); fine: the
 #: refinement check (bench/gear_body.py --refine)
 DISC_RESOLUTIONS = {
-    "coarse": DiscResolution("coarse", 8, 4, 2, 3, 1.3),
-    "default": DiscResolution("default", 16, 8, 4, 6, 1.14),
-    "fine": DiscResolution("fine", 32, 16, 8, 12, 1.14**0.5),
+    "coarse": DiscResolution("coarse", 8, 4, 2, 3, 1.3, 24),
+    "default": DiscResolution("default", 16, 8, 4, 6, 1.3**0.5, 48),
+    "fine": DiscResolution("fine", 32, 16, 8, 12, 1.3**0.25, 96),
 }
 
 
