@@ -6,7 +6,7 @@ profile, over z = 20–100 and hubs 0.3–0.7 r_f, for two modules (plane elasti
 modules must agree to round-off: a check of the units, not a second data point); the neighbours' coupling within
 ±10 % at k = 1 (the local part of it, the rim's rigid motion being exact, is 25–60 % of the total). The fit of the
 one constant (κ, docs/gear-body.md) used z = 20, 30, 60, 100 with hubs 0.3, 0.5, 0.7 at m_n 5; the fast subset uses
-pairs outside it. The FE's default mesh is within 0.2 % of the fine one (`test_whole_gear_fe_converges`).
+pairs outside it. The FE's default mesh is within 0.5 % of its Richardson limit (`test_whole_gear_fe_converges`).
 """
 import math
 
@@ -91,18 +91,21 @@ def _observed_order(values):
 @pytest.mark.slow
 @pytest.mark.parametrize("z, hub", [(20, 0.3), (60, 0.5)])
 def test_whole_gear_fe_converges(z, hub):
-    """Own and neighbour compliance on coarse / default / fine meshes: monotone, at an observed order between 1.5
-    and 3 — order 2 is the straight-sided quadratic triangles' on the curved boundaries (hub circle, fillets,
-    flanks), whose polygon error falls fourfold per halving (the rim rotation against the annulus's exact
-    torsion shows it alone: a geometry error) — and the default within 0.3 % of the Richardson limit."""
+    """Own and neighbour compliance on coarse / default / fine meshes: monotone, at an observed order between 1.2
+    and 3, and the default within 0.5 % of the Richardson limit (a tenth of the ±5 % the reference serves).
+    Order 2 is the asymptotic rate of the straight-sided quadratic triangles on the curved boundaries (hub circle,
+    fillets, flanks): their polygon error falls fourfold per halving. The rim's mean rotation against the
+    annulus's exact torsion shows that error alone (it converges from above: the hub polygon lies inside the
+    circle), pre-asymptotic on the coarse mesh's 24-node hub (measured z 20: 0.75, 0.24, 0.068 % off exact)."""
     own, near, rotation, exact = _whole_gear_refinement(z, hub)
     for values in (own, near):
-        assert np.all(np.diff(values) != 0) and np.all(np.sign(np.diff(values)) == np.sign(values[1] - values[0]))
+        steps = np.diff(values)
         order, error = _observed_order(values)
         print(f"order {order:.2f}, default's Richardson error {100 * error:.3f} %")
-        assert 1.5 <= order <= 3.0
-        assert error < 0.003
-    assert np.all(np.diff(rotation) < 0) and rotation[2] > exact  # the polygon's hub is inside the circle
+        assert steps[0] * steps[1] > 0  # monotone
+        assert 1.2 <= order <= 3.0
+        assert error < 0.005
+    assert np.all(np.diff(rotation) < 0) and rotation[2] > exact
     assert (rotation[1] - exact) < 0.4 * (rotation[0] - exact) and abs(rotation[2] / exact - 1) < 0.002
 
 
@@ -141,3 +144,4 @@ def test_thin_rim_raises_the_lste_by_the_compliance_change():
           f"of {1e6 * float(solid_ds.lste.mean()):.2f} um")
     assert np.all(actual > 0)
     np.testing.assert_allclose(actual, predicted, rtol=0.10)
+
