@@ -1,12 +1,13 @@
 """The gear-body model against the package's whole-gear FE (script, not a test; needs scikit-fem).
 
-    PYTHONPATH=src python bench/gear_body.py [--fit] [--validate] [--refine] [--rigid]
+    PYTHONPATH=src python bench/gear_body.py [--fit] [--fit-fe] [--validate] [--validate-fe] [--refine] [--rigid]
 
 --fit: the near-field constant κ of `contact.body_terms` — the ln κ on a 0.01 grid that minimises the largest
 |ln(model/FE)| of a tooth's own compliance (tooth + body, pitch point and profile mean) over z = 20, 30, 60, 100 and
 hubs 0.3, 0.5, 0.7 r_f (spur, m_n 5, default mesh). --validate: the same ratios, and the neighbours' (k = 1, 2), on
-pairs not used in the fit (z = 25, 40, 80; hubs 0.4, 0.6; m_n 3 or 8) and on the fitted ones. --refine: the
-whole-gear FE's own and neighbour compliances on the coarse / default / fine meshes (convergence).
+pairs not used in the fit (z = 25, 40, 80; hubs 0.4, 0.6; m_n 3 or 8) and on the fitted ones. --fit-fe,
+--validate-fe: the same with the loaded tooth from the FE tables (the FE compliance path, `FE_NEAR_FIELD`).
+--refine: the whole-gear FE's own and neighbour compliances on the coarse / default / fine meshes (convergence).
 --rigid: the share of the rim's rigid motion in a tooth's compliance (the part the system model's gear-body element
 carries) for hubs 0.3 / 0.5 / 0.7 r_f. Compliances per unit face width in mm·µm/N (E = 206 GPa, ν = 0.3).
 """
@@ -23,41 +24,52 @@ import numpy as np
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "src"))
 
 from helixdyn.contact.body_reference import bored_gear_pair, compare, ratios, rigid_rim_compliance  # noqa: E402
-from helixdyn.contact.body_terms import BODY_NEAR_FIELD  # noqa: E402
+from helixdyn.contact.body_terms import BODY_NEAR_FIELD, FE_NEAR_FIELD  # noqa: E402
 
 FIT_TEETH, FIT_HUBS = (20, 30, 60, 100), (0.3, 0.5, 0.7)
 FLAMANT = 2 / (math.pi * 206e9 / (1 - 0.3**2))  # 2/(π E′): the body term's change per unit of ln κ
 
 
-def fit():
-    """Print the fit table of ln κ and the best value."""
-    results = [compare(z, 5.0, h) for z in FIT_TEETH for h in FIT_HUBS]
+def fit(path="analytic"):
+    """Print the fit table of ln κ and the best value (``path`` "fe": the FE tooth's κ, `FE_NEAR_FIELD`)."""
+    results = [compare(z, 5.0, h, path=path) for z in FIT_TEETH for h in FIT_HUBS]
+    start = FE_NEAR_FIELD if path == "fe" else BODY_NEAR_FIELD
     table = {}
     for shift in np.arange(-0.5, 0.501, 0.01):
         worst = 0.0
         for r in results:
             model, fe, p = r["model"][:, 0] - FLAMANT * shift, r["fe"][:, 0], r["pitch"]
             worst = max(worst, abs(math.log(model[p] / fe[p])), abs(math.log(model[:p].mean() / fe[:p].mean())))
-        table[round(math.log(BODY_NEAR_FIELD) + shift, 2)] = worst
+        table[round(math.log(start) + shift, 2)] = worst
     best = min(table, key=table.get)
     for value in sorted(table)[::10] + [best]:
         print(f"ln kappa {value:5.2f}: largest |ln(model/FE)| {table[value]:.4f}" + ("  <- best" if value == best
                                                                                        else ""))
 
 
-def validate():
+def fit_fe():
+    """The fit of the FE tooth's κ (`fit` with the loaded tooth from the FE tables)."""
+    fit("fe")
+
+
+def validate(path="analytic"):
     """Print model/FE for the own tooth (pitch, profile mean) and the neighbours k = 1, 2 at the pitch point."""
     cases = [(z, m, h) for z, m in ((25, 3.0), (40, 8.0), (80, 3.0)) for h in (0.4, 0.6)]
     cases += [(z, 5.0, h) for z in FIT_TEETH for h in FIT_HUBS]
     print(f"{'z':>4} {'m_n':>4} {'hub/r_f':>7} {'own pitch':>9} {'own mean':>9} {'k=1':>6} {'k=2':>6}"
           f" {'own FE [mm um/N]':>16}")
     for z, m, h in cases:
-        r = compare(z, m, h)
+        r = compare(z, m, h, path=path)
         pitch, mean = ratios(r)
         p = r["pitch"]
         near = [r["model"][p, j] / r["fe"][p, j] for j in (1, 2)]
         print(f"{z:4d} {m:4.0f} {h:7.1f} {pitch:9.3f} {mean:9.3f} {near[0]:6.3f} {near[1]:6.3f} "
               f"{r['fe'][p, 0] * 1e9:16.5f}", flush=True)
+
+
+def validate_fe():
+    """`validate` with the loaded tooth from the FE tables."""
+    validate("fe")
 
 
 def refine():
@@ -90,10 +102,11 @@ def rigid():
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    for flag in ("fit", "validate", "refine", "rigid"):
-        ap.add_argument(f"--{flag}", action="store_true")
+    flags = ("fit", "fit_fe", "validate", "validate_fe", "refine", "rigid")
+    for flag in flags:
+        ap.add_argument(f"--{flag.replace('_', '-')}", action="store_true")
     args = ap.parse_args(argv)
-    for flag in ("fit", "validate", "refine", "rigid"):
+    for flag in flags:
         if getattr(args, flag):
             globals()[flag]()
 

@@ -39,7 +39,7 @@ def analytic_over_fe(z1, z2, beta, resolution):
     sector's clamped cuts hold its rim; the gear body is checked against the whole-gear FE, test_tooth_on_body.py)."""
     pair = sweep_pair(z1, z2, 5.0, beta)
     return (mean_transverse_stiffness(pair, gear_body="rigid")
-            / mean_transverse_stiffness(pair, "fe", fe_resolution=resolution))
+            / mean_transverse_stiffness(pair, "fe", fe_resolution=resolution, gear_body="rigid"))
 
 
 @pytest.mark.parametrize("beta", [0.0, 35.0])

@@ -145,3 +145,37 @@ def test_thin_rim_raises_the_lste_by_the_compliance_change():
     assert np.all(actual > 0)
     np.testing.assert_allclose(actual, predicted, rtol=0.10)
 
+
+@pytest.mark.slow
+@pytest.mark.parametrize("teeth, module, hub", [(20, 5.0, 0.3), (30, 5.0, 0.7), (60, 5.0, 0.5), (100, 5.0, 0.7)])
+def test_fe_path_tooth_on_body_matches_the_whole_gear_fe(teeth, module, hub):
+    """The FE compliance path on a bored gear (the FE tables' loaded tooth + the body kernel with the FE tooth's κ
+    + the rim's rigid motion) against the whole-gear FE: the own tooth within ±5 % (pitch point, profile mean),
+    the next tooth within ±10 %, as the analytic path."""
+    result = compare(teeth, module, hub, path="fe")
+    pitch, mean = ratios(result)
+    p = result["pitch"]
+    near = result["model"][p, 1] / result["fe"][p, 1]
+    print(f"FE path z {teeth} m_n {module} hub {hub}: own pitch {pitch:.3f}, profile mean {mean:.3f}, k=1 {near:.3f}")
+    assert abs(pitch - 1) <= 0.05 and abs(mean - 1) <= 0.05
+    assert abs(near - 1) <= 0.10
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("teeth, module, helix, bores", [((31, 67), 4.0, 15.0, (50.0, 70.0)),
+                                                        ((23, 41), 3.0, 25.0, (40.0, 60.0))])
+def test_fe_and_analytic_paths_agree_on_bored_pairs(teeth, module, helix, bores):
+    """Mean k_m of error-free bored helical pairs (300 N/mm) with the gear body: the FE path within 5 % of the
+    analytic one (before the body kernel entered the FE path: 11 % apart on the 31/67 pair)."""
+    from dataclasses import replace
+
+    from helixdyn.contact.sweep import mean_transverse_stiffness, sweep_pair
+    base = sweep_pair(*teeth, module, helix, 10 * module)
+    pair = replace(base, pinion=replace(base.pinion, bore_diameter=bores[0] * 1e-3),
+                   wheel=replace(base.wheel, bore_diameter=bores[1] * 1e-3))
+    settings = {"positions": 16, "points": 40}
+    analytic = mean_transverse_stiffness(pair, **settings)
+    fe = mean_transverse_stiffness(pair, "fe", **settings)
+    print(f"{teeth} m_n {module} beta {helix} bores {bores}: k_m cos^2 beta_b analytic {analytic * 1e-6:.1f}, "
+          f"FE {fe * 1e-6:.1f} N/um, FE/analytic {fe / analytic:.3f}")
+    assert abs(fe / analytic - 1) <= 0.05

@@ -38,12 +38,15 @@ def run(args) -> int:
     if args.action == "build":
         from .fe import fe_tables
         for role, path, seconds, state in fe_tables(pair, res, cache_dir=args.cache_dir, force=args.force,
-                                                    quiet=args.quiet):
+                                                    quiet=args.quiet, body=case.ltca.model.gear_body == "elastic"):
             print(f"{role}: {path} ({state}, {seconds:.1f} s)")
         return 0
     print(f"cache folder: {folder}")
     rows = []
+    from ..contact.fe.compliance import table_gear
+    body = case.ltca.model.gear_body == "elastic"
     for name, gear in (("pinion", pair.pinion), ("wheel", pair.wheel)):
+        gear = table_gear(gear, body)
         path = cache.cache_path(pair, gear, res, args.cache_dir)
         state = "missing"
         if path.exists():

@@ -74,7 +74,8 @@ def _build(pair, gear, resolution, cache_dir, progress) -> None:
         child.join()
 
 
-def fe_tables(pair, resolution, *, cache_dir=None, force: bool = False, quiet: bool = False) -> list:
+def fe_tables(pair, resolution, *, cache_dir=None, force: bool = False, quiet: bool = False,
+              body: bool = True) -> list:
     """Make sure the FE tables of both gears are in the cache; return ``(role, path, seconds, state)`` per gear,
     state one of "built", "cached", "same table as the pinion's".
 
@@ -90,15 +91,19 @@ def fe_tables(pair, resolution, *, cache_dir=None, force: bool = False, quiet: b
         Rebuild tables already cached (a table shared by two identical gears is still built once).
     quiet : bool
         No progress output.
+    body : bool
+        The tables the elastic gear body reads (those of the gears without a bore, `contact.fe.compliance`).
     """
     require_fe()
     from ..contact.fe import cache
+    from ..contact.fe.compliance import table_gear
     from ..contact.fe.tables import table_key
     from .progress import progress_bar
 
     out = []
     done = set()
     for role, gear in (("pinion", pair.pinion), ("wheel", pair.wheel)):
+        gear = table_gear(gear, body)
         path = cache.cache_path(pair, gear, resolution, cache_dir)
         t0 = time.perf_counter()
         if path in done:

@@ -99,7 +99,7 @@ def _run(args, figures) -> int:
         for message in load_warnings(pair, torques):
             print(f"helixdyn ltca: warning: {message}", file=sys.stderr)
         if model.compliance == "fe":
-            _fe_tables(pair, model.fe_resolution)
+            _fe_tables(pair, model.fe_resolution, model.gear_body == "elastic")
         # the cost first (a long hunting cycle must not start silently), also when stdout is not a terminal
         estimate = estimate_ltca(case, torques=torques, errors=errors, model=model)
         if coupled:  # about two to three LTCA solves per torque (docs/deflection.md, Cost)
@@ -163,8 +163,8 @@ def coupling_manifest(ds) -> dict:
             "iso_method_c": ds.attrs["iso_method_c"]}
 
 
-def _fe_tables(pair, resolution) -> None:
+def _fe_tables(pair, resolution, body: bool) -> None:
     """Load or build (with progress, and start/end lines when not on a terminal) the FE tables of both gears
     before the LTCA needs them."""
     from .fe import fe_tables
-    fe_tables(pair, resolution)
+    fe_tables(pair, resolution, body=body)

@@ -67,8 +67,27 @@ def model_tooth_on_body(pair, gear, rolls, offsets=(0,)):
     return out
 
 
-def compare(teeth: int, normal_module_mm: float, hub_ratio: float, resolution="default", offsets=(0, 1, 2)):
-    """Model and FE of one gear: dict with rolls, pitch (index), model and fe (rolls, offsets) [m²/N]."""
+def fe_path_tooth_on_body(pair, gear, rolls, offsets=(0,), resolution="default", points=41):
+    """The same deflections with the loaded tooth from the FE tables (`fe.compliance`, ``body=True``: the sector's
+    own tooth and the body kernel): a uniform line load across the face, the mean deflection across it."""
+    from .fe.compliance import fe_flank_compliance
+    fe = fe_flank_compliance(pair, gear, resolution=resolution, progress=False, role="pinion", body=True)
+    y = (np.arange(points) + 0.5) / points * pair.face_width
+    yi, yj = np.meshgrid(y, y, indexing="ij")
+    torsion, translation = rigid_rim_compliance(pair, gear)
+    out = np.empty((np.size(rolls), len(offsets)))
+    for i, roll in enumerate(np.atleast_1d(rolls)):
+        r = np.full_like(yi, roll)
+        for j, k in enumerate(offsets):
+            table = (fe.influence(np.full(yi.shape, k), r, yi, r, yj) * pair.face_width / points).sum(1).mean()
+            out[i, j] = table + torsion + math.cos(2 * math.pi * k / gear.teeth) * translation
+    return out
+
+
+def compare(teeth: int, normal_module_mm: float, hub_ratio: float, resolution="default", offsets=(0, 1, 2),
+            path: str = "analytic"):
+    """Model and FE of one gear: dict with rolls, pitch (index), model and fe (rolls, offsets) [m²/N]; ``path``
+    "analytic" (the tooth slices) or "fe" (the loaded tooth from the FE tables, `fe_path_tooth_on_body`)."""
     from .fe.whole_gear import whole_gear_compliance
     pair, gear = bored_gear_pair(teeth, normal_module_mm, hub_ratio)
     grid, pitch = profile_rolls(pair, gear)
@@ -77,7 +96,9 @@ def compare(teeth: int, normal_module_mm: float, hub_ratio: float, resolution="d
                                resolution=resolution)
     measured = fe.deflection.copy()
     measured[:, list(offsets).index(0)] = fe.own
-    return {"rolls": rolls, "pitch": rolls.size - 1, "model": model_tooth_on_body(pair, gear, rolls, offsets),
+    model = (fe_path_tooth_on_body(pair, gear, rolls, offsets) if path == "fe"
+             else model_tooth_on_body(pair, gear, rolls, offsets))
+    return {"rolls": rolls, "pitch": rolls.size - 1, "model": model,
             "fe": measured, "offsets": tuple(offsets), "dofs": fe.dofs}
 
 

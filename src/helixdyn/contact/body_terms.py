@@ -34,6 +34,11 @@ from ..gear.geometry import Gear, GearPair
 
 #: κ of the own tooth's near field L(0) = ln(r_f/(κ S_f)) (module docstring); fitted once to the whole-gear FE
 BODY_NEAR_FIELD = math.exp(1.72)
+#: κ of the same near field when the loaded tooth comes from the FE tables (`contact.fe.compliance`, ``body=True``):
+#: their sector, clamped four modules below the root circle and on its radial cuts, truncates the near field
+#: shallower than Weber–Banaschek's half-plane does, so its own constant, fitted once to the whole-gear FE in the
+#: same way (`bench/gear_body.py --fit-fe`; docs/gear-body.md)
+FE_NEAR_FIELD = math.exp(0.92)
 #: hub radius / root radius of the solid disc used for a gear without a bore
 SOLID_HUB = 0.02
 #: intervals of the kernel's table over one turn, −π .. π (linear interpolation between them)
@@ -60,7 +65,7 @@ def body_kernel(pair: GearPair, gear: Gear) -> BodyKernel:
 class BodyTerms:
     """The body part of `gear`'s flank influence (see module docstring); ``influence`` as `FlankCompliance`."""
 
-    def __init__(self, pair: GearPair, gear: Gear, role: str):
+    def __init__(self, pair: GearPair, gear: Gear, role: str, near_field: float = BODY_NEAR_FIELD):
         from .compliance import _tooth_outline  # the tooth outline lives with the slices
         self.kernel = body_kernel(pair, gear)
         self.teeth = gear.teeth
@@ -69,7 +74,7 @@ class BodyTerms:
         self.base_radius = rb
         self.base_half_angle = float(pair.transverse_tooth_half_angle(gear, rb))
         root_chord = 2 * rf * _tooth_outline(pair, gear)[2]
-        self.near_field_log = math.log(rf / (BODY_NEAR_FIELD * root_chord))
+        self.near_field_log = math.log(rf / (near_field * root_chord))
         self.scale = math.cos(pair.base_helix_angle) ** 2 / pair.face_width
         self.axial_scale = math.sin(pair.base_helix_angle) ** 2 / pair.face_width
         self.teeth_angle = self.sign * 2 * math.pi / gear.teeth

@@ -59,8 +59,9 @@ def cycle_mesh_periods(pair: GearPair, errors: ErrorSet, cycle="auto") -> int:
 def model_compliance(pair: GearPair, model: LtcaModel, grid):
     """The (pinion, wheel) compliances of `model` for a contact grid: the FE tables at the model's resolution, or
     the analytic slices with the grid's face step."""
-    options = ({"resolution": model.fe_resolution} if model.compliance == "fe"
-               else {"face_step": grid.slice_width, "body": model.gear_body == "elastic"})
+    body = model.gear_body == "elastic"
+    options = ({"resolution": model.fe_resolution, "body": body} if model.compliance == "fe"
+               else {"face_step": grid.slice_width, "body": body})
     return make_compliance(pair, model.compliance, model.face_coupling, **options)
 
 

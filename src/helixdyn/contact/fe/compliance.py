@@ -4,8 +4,20 @@ Conventions: the tables are built for the right-hand model (`fe.flank`); a left-
 y → b − y. Tooth offsets: the driving pinion turns towards −angle, so the tooth entering the mesh next is its
 +angle neighbour (offset = +angular index); the driven wheel turns the other way (offset = −angular index).
 `influence` reduces offsets modulo z.
+
+With the gear body (``body=True``, `fe_flank_compliance`) the FE supplies the loaded tooth on its near-field
+foundation and the body kernel (`contact.body_terms.BodyTerms`) everything beyond it, exactly as the analytic path
+splits them (docs/gear-body.md): the tables are those of the same gear without a bore (the sector held four modules
+below the root circle, the package's near-field convention, whatever the real blank), only their own-tooth slot is
+used, and the body's local part of the real blank is added for every tooth pair, with the near-field constant
+fitted for the FE tooth (`body_terms.FE_NEAR_FIELD`: the sector truncates the near field shallower than the
+analytic tooth's half-plane). The sector's own neighbour slots,
+a coupling through a clamped band of the rim, are dropped: the kernel carries the whole coupling through the body,
+as in the analytic path, so nothing is counted twice.
 """
 from __future__ import annotations
+
+from dataclasses import replace
 
 import numpy as np
 
@@ -18,13 +30,14 @@ from .tables import FlankTables, build_flank_tables
 class FEFlankCompliance:
     """`FlankCompliance` of one gear from cached FE tables (see module docstring for conventions)."""
 
-    def __init__(self, pair: GearPair, gear: Gear, tables: FlankTables, role: str):
+    def __init__(self, pair: GearPair, gear: Gear, tables: FlankTables, role: str, body=None):
         self.pair, self.gear, self.tables = pair, gear, tables
         self.role = role  # "pinion" (drives) or "wheel" (driven)
         self.mirror = gear.hand == "left"
+        self.body = body  # BodyTerms or None (module docstring)
         sign = 1 if role == "pinion" else -1
-        # table slot of each tooth offset (in the order teeth enter the mesh)
-        self._slot = {sign * int(a): i for i, a in enumerate(tables.offsets)}
+        # table slot of each tooth offset (in the order teeth enter the mesh); with the body, the own tooth's only
+        self._slot = {sign * int(a): i for i, a in enumerate(tables.offsets) if body is None or int(a) == 0}
 
     def _face(self, face):
         return self.pair.face_width - np.asarray(face) if self.mirror else np.asarray(face)
@@ -37,6 +50,12 @@ class FEFlankCompliance:
     def influence(self, tooth_offset, roll_i, face_i, roll_j, face_j):
         """Normal displacement at points i per unit normal force at points j [m/N] (global part only), for tooth offsets
         (pinion: +entering next); arrays broadcast."""
+        value = self._table_influence(tooth_offset, roll_i, face_i, roll_j, face_j)
+        if self.body is None:
+            return value
+        return value + self.body.influence(self._offsets(tooth_offset), roll_i, face_i, roll_j, face_j)
+
+    def _table_influence(self, tooth_offset, roll_i, face_i, roll_j, face_j):
         off = self._offsets(tooth_offset)
         grid, table = self.tables.grid, self.tables.global_table
         ri, fi, rj, fj = (np.asarray(v, float) for v in (roll_i, face_i, roll_j, face_j))
@@ -95,9 +114,25 @@ def gear_role(pair: GearPair, gear: Gear) -> str:
     raise ValueError("cannot tell whether the gear is the pinion or the wheel; pass role=")
 
 
+def table_gear(gear: Gear, body: bool) -> Gear:
+    """The gear whose FE tables the compliance of `gear` reads: with the gear body the same gear without a bore
+    (module docstring), else `gear` itself."""
+    if not body:
+        return gear
+    return replace(gear, bore_diameter=0.0, web_thickness=0.0, hub_diameter=0.0, web_offset=0.0, rim_diameter=0.0)
+
+
 def fe_flank_compliance(pair: GearPair, gear: Gear, resolution: str = "default", cache_dir=None,
-                        progress=None, role: str | None = None) -> FEFlankCompliance:
-    """FE flank compliance of `gear` in `pair`: loads the cached tables or builds and caches them."""
+                        progress=None, role: str | None = None, body: bool = False) -> FEFlankCompliance:
+    """FE flank compliance of `gear` in `pair`: loads the cached tables or builds and caches them. ``body``: the
+    loaded tooth from the tables of the gear without a bore plus the body kernel of its real blank (module
+    docstring); otherwise the tables of the real blank's sector alone."""
     res = resolution_named(resolution)
-    tables = load_or_build(pair, gear, res, build_flank_tables, cache_dir=cache_dir, progress=progress)
-    return FEFlankCompliance(pair, gear, tables, role or gear_role(pair, gear))
+    role = role or gear_role(pair, gear)
+    if not body:
+        tables = load_or_build(pair, gear, res, build_flank_tables, cache_dir=cache_dir, progress=progress)
+        return FEFlankCompliance(pair, gear, tables, role)
+    from ..body_terms import FE_NEAR_FIELD, BodyTerms
+    tables = load_or_build(pair, table_gear(gear, body), res, build_flank_tables, cache_dir=cache_dir,
+                           progress=progress)
+    return FEFlankCompliance(pair, gear, tables, role, BodyTerms(pair, gear, role, FE_NEAR_FIELD))
