@@ -8,7 +8,6 @@ these over blocks of speeds and torques.
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -19,6 +18,7 @@ from scipy.sparse.csgraph import reverse_cuthill_mckee
 from ..errors import CaseError
 from ..threads import single_blas_thread
 from .harmonic_balance import _aligned  # the same common-pattern CSC data as the single-point solver
+from .reduced import ModalBasis, ReducedSystem, modal_basis, reduce_for_speeds
 
 __all__ = ["TorqueContext", "build_context", "solve_speed", "solve_speeds", "QUANTITIES",
            "SWEEP_SAMPLES_PER_MESH"]
@@ -53,6 +53,7 @@ class TorqueContext:
     e_samples: np.ndarray  # e_m(θ) of the series [m]
     mean_stiffness: float  # k̄ [N/m]
     position_index: np.ndarray  # (N,) samples at the LTCA positions (the peak and least W are read there)
+    modal: ModalBasis | None = None  # all modes, for the reduced-order solve of a block (None: full solves)
 
     @property
     def period(self) -> float:
@@ -72,7 +73,7 @@ def sample_count(op, harmonics=None, samples_per_mesh=SWEEP_SAMPLES_PER_MESH, me
 
 
 def build_context(op, harmonics=None, samples_per_mesh=SWEEP_SAMPLES_PER_MESH, mesh_periods=1,
-                  samples=None) -> TorqueContext:
+                  samples=None, reduced=False) -> TorqueContext:
     """`TorqueContext` from an `run.operating_point` result (any reference speed).
 
     Parameters
@@ -87,6 +88,10 @@ def build_context(op, harmonics=None, samples_per_mesh=SWEEP_SAMPLES_PER_MESH, m
         Mesh periods per excitation cycle.
     samples : int, optional
         Time samples per excitation period, ≥ `sample_count` (several torques sharing one record length).
+    reduced : bool
+        Keep the modal basis so that each block of speeds may be solved on a reduced-order model
+        (`reduced.reduce_for_speeds`, checked against the full solve at the block's lowest and highest speed);
+        False: the full sparse solve per harmonic everywhere (the reference).
     """
     from .outputs import motion_nodes, static_mesh_force
     s = op["system"]
@@ -122,12 +127,17 @@ def build_context(op, harmonics=None, samples_per_mesh=SWEEP_SAMPLES_PER_MESH, m
     if np.max(np.abs(th[index] - phase)) > 1e-9 * s.mesh.period:
         raise CaseError("ltca", "the LTCA positions are not on a uniform grid from pinion angle 0")
     k, e, _ = s.mesh.evaluate(th)
-    return TorqueContext(
+    ctx = TorqueContext(
         torque=float(s.torque), n=s.n_free, indices=indices, indptr=indptr, k_data=kd, m_data=md, c_data=cd,
         g_data=gd, V=s.V[perm].copy(), mesh_damping=float(s.mesh_damping), order=float(s.mesh.order), harmonics=H,
         kappa=kappa, ke=ke, static_delta=float(s.V @ wF),
         g0=complex(s.V @ u0), out_dofs=position[out], static_force=static_mesh_force(model, s.torque),
         angle_samples=th, k_samples=k, e_samples=e, mean_stiffness=float(s.mean_stiffness), position_index=index)
+    if reduced and H > 0:
+        shape = (ctx.n, ctx.n)
+        ctx.modal = modal_basis(*(sp.csc_matrix((d, indices, indptr), shape=shape) for d in (kd, md, cd, gd)),
+                                ctx.V, ctx.out_dofs)
+    return ctx
 
 
 
@@ -144,57 +154,85 @@ def solve_speed(ctx: TorqueContext, speed_rpm: float, *, history=False):
         scalars of `QUANTITIES` (SI), ``bearing_acceleration_rms`` (n_bearing, 3) [m/s²] and, with
         ``history``, ``dte`` and ``mesh_force`` over one period at ``ctx.angle_samples``.
     """
-    H = ctx.harmonics
-    n = ctx.n
-    omega = float(speed_rpm) * 2.0 * np.pi / 60.0
-    w0 = omega * ctx.order
-    c_m = ctx.mesh_damping
-    V = ctx.V.astype(complex)
-    g = np.zeros(H + 1, complex)
-    U = np.zeros((H + 1,) + ctx.out_dofs.shape, complex)
-    c_speed = ctx.c_data + omega * ctx.g_data
-    for h in range(1, H + 1):
-        w = h * w0
-        D = sp.csc_matrix((ctx.k_data - (w * w) * ctx.m_data + (1j * w) * c_speed, ctx.indices, ctx.indptr),
-                          shape=(n, n))
-        u = _solve(D, V)
-        g[h] = ctx.V @ u
-        U[h] = u[ctx.out_dofs]
-    nn = np.arange(-H, H + 1)
-    g2 = np.concatenate([np.conj(g[:0:-1]), g])
-    g2[H] = ctx.g0
-    forcing = ctx.ke  # the mesh error's load k_m e_m (the mesh damping acts on δ̇ only)
-    T = ctx.kappa[(nn[:, None] - nn[None, :]) + 2 * H]
-    A = g2[:, None] * T
-    A[np.diag_indices_from(A)] += 1.0
-    b = g2 * forcing
-    b[H] += ctx.static_delta
-    delta = np.linalg.solve(A, b)
-    r = (T @ delta - forcing)[H:]
-    hw = np.arange(H + 1) * w0
-    acc = (hw ** 2)[:, None, None] * U * r[:, None, None]  # a_n = (nω₀)² u_n r_n  (X_n = −u_n r_n)
-    acc_rms = np.sqrt(2.0 * np.sum(np.abs(acc[1:]) ** 2, axis=0))
-    dn = delta[H:]
-    rms = math.sqrt(2.0 * float(np.sum(np.abs(dn[1:]) ** 2)))
-    n_t = ctx.angle_samples.size
-    spec = np.zeros(n_t // 2 + 1, complex)
-    spec[:H + 1] = dn * n_t
-    dte = np.fft.irfft(spec, n_t)
-    spec[:H + 1] *= 1j * hw
-    ddte = np.fft.irfft(spec, n_t)
-    W = ctx.k_samples * (dte - ctx.e_samples) + c_m * ddte  # the series' W (its harmonics are the balanced ones)
-    Wp = W[ctx.position_index]  # peak and least W at the LTCA positions (the series overshoots between them)
-    amp = np.abs(dn[1:])
-    res = {"rms_dte": rms, "peak_to_peak_dte": float(np.ptp(dte)), "mean_dte": float(dn[0].real),
-           "dynamic_factor": float(Wp.max() / ctx.static_force), "max_mesh_force": float(Wp.max()),
-           "min_mesh_force": float(Wp.min()), "mesh_force_rms": float(np.std(W)),
-           "contact_loss_fraction": float(np.mean(Wp < 0.0)),
-           "last_harmonic_ratio": float(amp[-1] / amp.max()) if amp.size and amp.max() > 0 else 0.0,
-           "bearing_acceleration_rms": acc_rms}
+    out, acc, histories = solve_speeds(ctx, [speed_rpm], [speed_rpm] if history else ())
+    res = {k: float(v[0]) for k, v in out.items()}
+    res["bearing_acceleration_rms"] = acc[0]
     if history:
-        res["dte"] = dte
-        res["mesh_force"] = W
+        res["dte"], res["mesh_force"] = histories[float(speed_rpm)]
     return res
+
+
+def receptances(ctx: TorqueContext, omegas, red: ReducedSystem | None = None):
+    """Mesh receptances g_n = Vᵀ D_n⁻¹ V (S, H+1) and the output DOFs' rows of u_n = D_n⁻¹ V (S, H+1, n_b, 3) at
+    the pinion speeds ``omegas`` (S,) [rad/s]; n = 0 is the speed-independent static part. On the reduced-order model
+    ``red`` when given (`reduced`), else one sparse LU per harmonic and speed (the reference)."""
+    H = ctx.harmonics
+    w = np.arange(1, H + 1)[None, :] * (ctx.order * omegas)[:, None]  # (S, H) [rad/s]
+    g = np.zeros((omegas.size, H + 1), complex)
+    U = np.zeros((omegas.size, H + 1) + ctx.out_dofs.shape, complex)
+    g[:, 0] = ctx.g0
+    if red is not None:
+        y = red.coordinates(w, omegas)  # (S, H, m)
+        g[:, 1:] = y @ red.V
+        U[:, 1:] = (y @ red.out.T).reshape(U[:, 1:].shape)
+        return g, U
+    for i, om in enumerate(omegas):
+        for h in range(H):
+            u = full_receptance(ctx, w[i, h], om)
+            g[i, h + 1] = ctx.V @ u
+            U[i, h + 1] = u[ctx.out_dofs]
+    return g, U
+
+
+def full_receptance(ctx: TorqueContext, w, omega):
+    """D⁻¹ V at excitation frequency ``w`` and pinion speed ``omega`` [rad/s] by sparse LU (the reference)."""
+    D = sp.csc_matrix((ctx.k_data - (w * w) * ctx.m_data + (1j * w) * (ctx.c_data + omega * ctx.g_data),
+                       ctx.indices, ctx.indptr), shape=(ctx.n, ctx.n))
+    return _solve(D, ctx.V.astype(complex))
+
+
+def balance(ctx: TorqueContext, g):
+    """DTE harmonics δ_{−H..H} (S, 2H+1) of the (2H+1) harmonic-balance system on the mesh coordinate,
+    δ_n + g_n Σ_m κ_{n−m} δ_m = g_n (k_m e_m)_n + Vᵀ K̄⁺ F δ_{n0}, batched over the speeds; and r_n (S, H+1)."""
+    H = ctx.harmonics
+    nn = np.arange(-H, H + 1)
+    g2 = np.concatenate([np.conj(g[:, :0:-1]), g], axis=1)
+    T = ctx.kappa[(nn[:, None] - nn[None, :]) + 2 * H]
+    A = g2[:, :, None] * T
+    A[:, np.arange(2 * H + 1), np.arange(2 * H + 1)] += 1.0
+    b = g2 * ctx.ke
+    b[:, H] += ctx.static_delta
+    delta = np.linalg.solve(A, b[..., None])[..., 0]
+    # row by row (einsum, not a GEMM whose blocking depends on the batch size): a speed's answer does not depend on
+    # the block it falls in
+    r = np.einsum("ij,sj->si", T[H:], delta) - ctx.ke[H:]
+    return delta, r
+
+
+def figures(ctx: TorqueContext, delta, r, U, w0):
+    """The sweep's `QUANTITIES` (arrays over the speeds) and the bearing accelerations from the harmonics;
+    also the sampled DTE and mesh force (S, n_t)."""
+    H = ctx.harmonics
+    hw = np.arange(H + 1)[None, :] * w0[:, None]  # (S, H+1)
+    acc = (hw ** 2)[:, :, None, None] * U * r[:, :, None, None]  # a_n = (nω₀)² u_n r_n  (X_n = −u_n r_n)
+    acc_rms = np.sqrt(2.0 * np.sum(np.abs(acc[:, 1:]) ** 2, axis=1))
+    dn = delta[:, H:]
+    n_t = ctx.angle_samples.size
+    spec = np.zeros((dn.shape[0], n_t // 2 + 1), complex)
+    spec[:, :H + 1] = dn * n_t
+    dte = np.fft.irfft(spec, n_t, axis=1)
+    spec[:, :H + 1] *= 1j * hw
+    ddte = np.fft.irfft(spec, n_t, axis=1)
+    W = ctx.k_samples * (dte - ctx.e_samples) + ctx.mesh_damping * ddte  # the series' W (balanced harmonics)
+    Wp = W[:, ctx.position_index]  # peak and least W at the LTCA positions (the series overshoots between them)
+    amp = np.abs(dn[:, 1:])
+    top = amp.max(axis=1) if amp.shape[1] else np.zeros(dn.shape[0])
+    last = np.divide(amp[:, -1], top, out=np.zeros_like(top), where=top > 0) if amp.shape[1] else top
+    out = {"rms_dte": np.sqrt(2.0 * np.sum(amp ** 2, axis=1)), "peak_to_peak_dte": np.ptp(dte, axis=1),
+           "mean_dte": dn[:, 0].real.copy(), "dynamic_factor": Wp.max(axis=1) / ctx.static_force,
+           "max_mesh_force": Wp.max(axis=1), "min_mesh_force": Wp.min(axis=1), "mesh_force_rms": np.std(W, axis=1),
+           "contact_loss_fraction": np.mean(Wp < 0.0, axis=1), "last_harmonic_ratio": last}
+    return out, acc_rms, dte, W
 
 
 def _solve(D, b):
@@ -207,21 +245,29 @@ def _solve(D, b):
 
 
 def solve_speeds(ctx: TorqueContext, speeds_rpm, history_speeds=()):
-    """`solve_speed` at each speed of a block: (stacked scalars dict, acc (n_s, n_b, 3), histories dict)."""
-    speeds = np.asarray(speeds_rpm, float)
-    hist = set(float(x) for x in history_speeds)
-    out = {k: np.empty(speeds.size) for k in QUANTITIES}
-    acc = np.empty((speeds.size,) + ctx.out_dofs.shape)
-    histories = {}
+    """The steady state at each speed of a block, batched over the speeds: (scalars dict of arrays,
+    acc (n_s, n_b, 3), histories {speed: (dte, mesh_force)})."""
+    speeds = np.asarray(speeds_rpm, float).ravel()
+    omegas = speeds * 2.0 * np.pi / 60.0
     with single_blas_thread():
-        for i, s in enumerate(speeds):
-            r = solve_speed(ctx, s, history=float(s) in hist)
-            for k in QUANTITIES:
-                out[k][i] = r[k]
-            acc[i] = r["bearing_acceleration_rms"]
-            if "dte" in r:
-                histories[float(s)] = (r["dte"], r["mesh_force"])
+        red = block_reduction(ctx, speeds)
+        g, U = receptances(ctx, omegas, red)
+        delta, r = balance(ctx, g)
+        out, acc, dte, W = figures(ctx, delta, r, U, omegas * ctx.order)
+    hist = set(float(x) for x in history_speeds)
+    histories = {float(s): (dte[i], W[i]) for i, s in enumerate(speeds) if float(s) in hist}
     return out, acc, histories
+
+
+def block_reduction(ctx: TorqueContext, speeds_rpm) -> ReducedSystem | None:
+    """The checked reduced-order model of ``ctx`` for a block of speeds, or None (full solve)."""
+    if ctx.modal is None:
+        return None
+
+    def full(w, omega):
+        return full_receptance(ctx, w, omega)
+
+    return reduce_for_speeds(ctx.modal, full, ctx.V, ctx.out_dofs.ravel(), ctx.harmonics, ctx.order, speeds_rpm)
 
 
 def _block(contexts, speeds, history_speeds):

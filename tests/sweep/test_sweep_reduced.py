@@ -1,0 +1,56 @@
+"""The reduced-order receptances (`dynamics.reduced`) against the full sparse solve of the sweep."""
+import numpy as np
+import pytest
+
+from helixdyn.dynamics.reduced import receptance_error, reduce_on_modes
+from helixdyn.dynamics.sweep_point import block_reduction, build_context, full_receptance, solve_speeds
+
+LIGHT, HEAVY = 300.0, 2500.0
+
+
+def _probe(ctx, rpm):
+    om = np.atleast_1d(np.asarray(rpm, float)) * 2 * np.pi / 60
+    return np.arange(1, ctx.harmonics + 1)[None, :] * ctx.order * om[:, None], om
+
+
+@pytest.fixture(scope="module")
+def ctx(ops):
+    return build_context(ops[HEAVY], reduced=True)
+
+
+def _error(ctx, red, rpm):
+    def full(w, omega):
+        return full_receptance(ctx, w, omega)
+    return receptance_error(red, full, *_probe(ctx, rpm), ctx.V, ctx.out_dofs.ravel())
+
+
+def test_all_modes_reproduce_the_full_solve(ctx):
+    """With every mode kept the projection is exact: M_r = I and the modal C, G are the full ones."""
+    red = reduce_on_modes(ctx.modal, np.inf, 4)
+    assert red.size == ctx.n and red.modes == ctx.n
+    assert _error(ctx, red, [1500.0, 8300.0]) < 1e-9
+
+
+def test_residual_flexibility_vectors_reduce_the_error(ctx):
+    """At a fixed set of modes (those up to the top harmonic at 1375 r/min) more Krylov moments of the modes left
+    out lower the receptance error, and the basis grows by one vector per moment."""
+    w, _ = _probe(ctx, 1375.0)
+    errs, sizes = [], []
+    for p in (1, 4, 8):
+        red = reduce_on_modes(ctx.modal, w.max(), p)
+        errs.append(_error(ctx, red, [1000.0, 1375.0]))
+        sizes.append(red.size - red.modes)
+    assert sizes == [1, 4, 8]
+    assert errs[1] < 0.5 * errs[0] and errs[2] < errs[1]
+
+
+def test_block_without_a_small_enough_reduction_is_solved_in_full(ctx, ops):
+    """The yuan2018 short-term excitation (H = 31 over a two-mesh cycle) reaches 52 kHz at 10 000 r/min, within
+    the model's spectrum (216 DOFs, top mode 139 kHz): no basis below 40 % of the DOFs passes the check there,
+    and the block's answer is the full solve's to the last bit."""
+    speeds = np.linspace(9625.0, 10000.0, 16)
+    assert block_reduction(ctx, speeds) is None
+    plain = build_context(ops[HEAVY])
+    a, b = solve_speeds(ctx, speeds), solve_speeds(plain, speeds)
+    for k in a[0]:
+        np.testing.assert_array_equal(a[0][k], b[0][k])
