@@ -88,7 +88,10 @@ def netcdf_bytes(ds) -> bytes:
 
     HDF5 never writes to the disk itself: a full disk is then an `OSError` of a plain write, which helixdyn
     reports in one line, instead of a crash inside the HDF5 library (seen as a segmentation fault)."""
-    return bytes(ds.to_netcdf(engine="h5netcdf"))
+    if any(v.chunks is not None for v in ds.variables.values()):  # dask-backed: xarray's own writer
+        return bytes(ds.to_netcdf(engine="h5netcdf"))
+    from .dask_guard import netcdf_store_bytes
+    return netcdf_store_bytes(ds)
 
 
 def atomic_write_bytes(path, data: bytes) -> None:

@@ -1,0 +1,73 @@
+"""Keep dask out of commands that do not use it.
+
+When dask is installed, xarray imports ``dask.array`` the first time it builds any variable (to learn the dask
+array type), ``dask`` whenever it asks whether an array is a dask collection, and ``dask.distributed`` in every
+``to_netcdf`` (to learn the scheduler): 0.5–1 s of a ``helixdyn ltca`` that never touches dask. No dask object
+can exist before dask has been imported, so `defer_dask` gives xarray a record of the dask module and a
+collection test that answer from what is imported *now*: "no dask" until some code (a sweep on workers)
+imports dask itself, xarray's own answers after. `netcdf_store_bytes`
+writes a NetCDF file through xarray's h5netcdf store without asking for the dask scheduler.
+"""
+from __future__ import annotations
+
+import io
+import sys
+
+__all__ = ["defer_dask", "netcdf_store_bytes"]
+
+
+class _DaskWhenImported:
+    """Stands in xarray's cache of duck-array modules for dask; every answer is read from ``sys.modules``."""
+
+    @property
+    def module(self):
+        return sys.modules.get("dask") if "dask.array" in sys.modules else None
+
+    @property
+    def available(self) -> bool:
+        return self.module is not None
+
+    @property
+    def type(self) -> tuple:
+        array = sys.modules.get("dask.array")
+        return (array.Array,) if array is not None else ()
+
+    @property
+    def version(self):
+        from packaging.version import Version
+        return Version(self.module.__version__ if self.available else "0.0.0")
+
+
+def defer_dask() -> None:
+    """Stop xarray from importing dask until something else has (idempotent; no-op when xarray has already
+    looked dask up, or its internals differ from the ones this was written against)."""
+    try:
+        from xarray.namedarray import pycompat
+    except ImportError:
+        return
+    if "dask" in sys.modules:
+        return
+    cache = getattr(pycompat, "_cached_duck_array_modules", None)
+    if isinstance(cache, dict) and "dask" not in cache:
+        cache["dask"] = _DaskWhenImported()
+    from xarray.namedarray import utils
+    original = getattr(utils, "is_dask_collection", None)
+    if original is not None and not getattr(original, "_helixdyn_deferred", False):
+        def is_dask_collection(x) -> bool:
+            return "dask" in sys.modules and original(x)
+        is_dask_collection._helixdyn_deferred = True
+        utils.is_dask_collection = is_dask_collection
+
+
+def netcdf_store_bytes(ds) -> bytes:
+    """`ds` (no dask-backed variables) as the bytes of a NetCDF4 file, built in memory through xarray's h5netcdf
+    store: the same file as ``ds.to_netcdf(engine="h5netcdf")`` without importing ``dask.distributed``."""
+    import h5netcdf
+    from xarray.backends import H5NetCDFStore
+    buffer = io.BytesIO()
+    store = H5NetCDFStore(h5netcdf.File(buffer, "w"), mode="w")
+    try:
+        ds.dump_to_store(store)
+    finally:
+        store.close()
+    return buffer.getvalue()
