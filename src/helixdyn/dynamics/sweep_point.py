@@ -176,19 +176,31 @@ def receptances(ctx: TorqueContext, omegas, red: ReducedSystem | None = None):
         g[:, 1:] = y @ red.V
         U[:, 1:] = (y @ red.out.T).reshape(U[:, 1:].shape)
         return g, U
+    D = _dynamic_stiffness(ctx, 0.0, 0.0)  # one matrix on the common pattern, its values replaced per harmonic
+    V = ctx.V.astype(complex)
     for i, om in enumerate(omegas):
+        values = _dynamic_stiffness_values(ctx, w[i], om)  # (H, nnz), every harmonic of the speed at once
         for h in range(H):
-            u = full_receptance(ctx, w[i, h], om)
+            D.data = values[h]
+            u = _solve(D, V)
             g[i, h + 1] = ctx.V @ u
             U[i, h + 1] = u[ctx.out_dofs]
     return g, U
 
 
+def _dynamic_stiffness_values(ctx: TorqueContext, w, omega):
+    """CSC values of D = K̄ − w² M + i w (C₀ + Ω G) on the context's pattern, for w of any shape (..., nnz)."""
+    w = np.asarray(w, float)[..., None]
+    return ctx.k_data - (w * w) * ctx.m_data + (1j * w) * (ctx.c_data + omega * ctx.g_data)
+
+
+def _dynamic_stiffness(ctx: TorqueContext, w, omega):
+    return sp.csc_matrix((_dynamic_stiffness_values(ctx, w, omega), ctx.indices, ctx.indptr), shape=(ctx.n, ctx.n))
+
+
 def full_receptance(ctx: TorqueContext, w, omega):
     """D⁻¹ V at excitation frequency ``w`` and pinion speed ``omega`` [rad/s] by sparse LU (the reference)."""
-    D = sp.csc_matrix((ctx.k_data - (w * w) * ctx.m_data + (1j * w) * (ctx.c_data + omega * ctx.g_data),
-                       ctx.indices, ctx.indptr), shape=(ctx.n, ctx.n))
-    return _solve(D, ctx.V.astype(complex))
+    return _solve(_dynamic_stiffness(ctx, w, omega), ctx.V.astype(complex))
 
 
 def balance(ctx: TorqueContext, g):
