@@ -54,3 +54,31 @@ def test_block_without_a_small_enough_reduction_is_solved_in_full(ctx, ops):
     a, b = solve_speeds(ctx, speeds), solve_speeds(plain, speeds)
     for k in a[0]:
         np.testing.assert_array_equal(a[0][k], b[0][k])
+
+
+@pytest.fixture(scope="module")
+def hunting_op():
+    """The built-in 23/57 example (grade-6 errors on both gears: a pinion revolution, 23 meshes, H ≈ 460)."""
+    from helixdyn.case import load_case
+    from helixdyn.contact.ltca import run_ltca
+    from helixdyn.dynamics.run import operating_point
+    case = load_case("example")
+    return operating_point(case, 300.0, run_ltca(case, torques=[300.0], errors="grade6"), speed_rpm=3000.0)
+
+
+@pytest.mark.parametrize("which", ["yuan2018", "example 23/57"])
+def test_state_space_equals_the_full_solve(which, ops, hunting_op):
+    """The poles-and-residues form of each speed (`reduced.state_space`, its per-speed check on) gives the sweep's
+    figures of the sparse LU per harmonic to 1e-9 relative, for the paper pair (z 20/20, H = 31) and an unlike pair
+    (z 23/57, unequal shafts, H in the hundreds); the automatic choice takes it only for the long cycle."""
+    op = ops[HEAVY] if which == "yuan2018" else hunting_op
+    full = build_context(op, state_space=False)
+    fast = build_context(op, state_space=True)
+    assert build_context(op).state_space == (which != "yuan2018")
+    speeds = [1000.0, 4000.0, 10000.0]
+    a, b = solve_speeds(full, speeds), solve_speeds(fast, speeds)
+    for k in ("rms_dte", "dynamic_factor", "peak_to_peak_dte", "max_mesh_force", "mesh_force_rms"):
+        np.testing.assert_allclose(b[0][k], a[0][k], rtol=1e-9, err_msg=k)
+    np.testing.assert_allclose(b[1], a[1], rtol=0, atol=1e-9 * np.abs(a[1]).max())
+    # and it was the poles that answered, not the fallback to the full solve (which would agree to the last bit)
+    assert np.all(b[0]["rms_dte"] != a[0]["rms_dte"])

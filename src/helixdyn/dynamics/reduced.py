@@ -19,6 +19,11 @@ A reduction is only worth it when m is well below the number of DOFs, i.e. when 
 ladder whose receptances agree with the full sparse solve at the block's lowest and highest speed (the
 a-posteriori check) and returns None — the caller keeps the full solve, the reference — when none passes or
 none is small enough.
+
+When the excitation cycle is long (a pinion revolution of a hunting pair: H in the hundreds) the harmonics are
+many per speed and `state_space` is cheaper and exact: one eigendecomposition of the first-order form per speed,
+then every harmonic is a sum over the poles, checked per speed against the full solve at the lowest and highest
+harmonic.
 """
 from __future__ import annotations
 
@@ -28,8 +33,8 @@ import numpy as np
 import scipy.linalg as sla
 import scipy.sparse as sp
 
-__all__ = ["ModalBasis", "ReducedSystem", "modal_basis", "reduce_on_modes", "reduce_for_speeds",
-           "REDUCTION_TOLERANCE"]
+__all__ = ["ModalBasis", "ReducedSystem", "StateSpace", "modal_basis", "reduce_on_modes", "reduce_for_speeds",
+           "state_space", "state_space_pays", "REDUCTION_TOLERANCE"]
 
 #: largest relative error of the reduced receptances the a-posteriori check lets through (the sweep's figures
 #: are linear in them, so they follow the full solve to about this)
@@ -149,3 +154,48 @@ def reduce_for_speeds(basis: ModalBasis, full, V, rows, harmonics, order, speeds
         if red.error <= tolerance:
             return red
     return None
+
+
+# ---- exact diagonal form: many harmonics per speed -------------------------------------------------------------
+#: a state-space receptance whose check against the full solve is worse than this falls back to the full solve
+STATE_SPACE_TOLERANCE = 1e-8
+
+
+@dataclass
+class StateSpace:
+    """Poles μ and residues of the first-order form of D(ω, Ω) on the elastic modes at one pinion speed:
+    Vᵀu(ω) = Σ_j a_j / (iω − μ_j), u_out(ω) = Σ_j b_j / (iω − μ_j) (exact up to the eigenvectors' conditioning)."""
+
+    poles: np.ndarray  # μ (2m,)
+    mesh: np.ndarray  # a (2m,)
+    out: np.ndarray  # b (k, 2m)
+
+    def receptances(self, frequencies):
+        """(Vᵀu (H,), u at the output DOFs (H, k)) at the frequencies (H,) [rad/s]."""
+        R = 1.0 / (1j * np.asarray(frequencies, float)[:, None] - self.poles[None, :])
+        return R @ self.mesh, R @ self.out.T
+
+
+def state_space(basis: ModalBasis, omega) -> StateSpace:
+    """`StateSpace` at pinion speed ``omega`` [rad/s]: the eigendecomposition of [[0, I], [−Λ, −(C + ΩG)]] on the
+    elastic modes (rigid modes, which the mesh does not excite and a Rayleigh or modal damping does not couple,
+    left out; the check against the full solve guards that)."""
+    lam = basis.eigenvalues
+    e = np.flatnonzero(lam > 1e-9 * max(lam.max(), 1.0))
+    m = e.size
+    A = np.zeros((2 * m, 2 * m))
+    A[:m, m:] = np.eye(m)
+    A[m:, :m] = -np.diag(lam[e])
+    A[m:, m:] = -(basis.C[np.ix_(e, e)] + omega * basis.G[np.ix_(e, e)])
+    mu, X = np.linalg.eig(A)
+    weights = np.linalg.solve(X, np.concatenate([np.zeros(m), basis.V[e]]))
+    return StateSpace(mu, (basis.V[e] @ X[:m]) * weights, (basis.out[:, e] @ X[:m]) * weights)
+
+
+def state_space_pays(n, harmonics) -> bool:
+    """Whether one eigendecomposition of the 2n state matrix per speed (≈ 10 (2n)³ flops: 0.16 s at n = 192, one
+    BLAS thread) costs clearly less than H sparse LUs (≈ 0.6 ms each at n ≈ 200, most of it SuperLU's overhead):
+    measured on the 2-core development machine, the break-even is H ≈ 250 at n ≈ 200; this asks for 1.3 × that."""
+    eig_seconds = 10.0 * (2 * n) ** 3 / 4e9
+    lu_seconds = 6e-4 * n / 200
+    return harmonics * lu_seconds > 1.3 * eig_seconds

@@ -18,7 +18,15 @@ from scipy.sparse.csgraph import reverse_cuthill_mckee
 from ..errors import CaseError
 from ..threads import single_blas_thread
 from .harmonic_balance import _aligned  # the same common-pattern CSC data as the single-point solver
-from .reduced import ModalBasis, ReducedSystem, modal_basis, reduce_for_speeds
+from .reduced import (
+    STATE_SPACE_TOLERANCE,
+    ModalBasis,
+    ReducedSystem,
+    modal_basis,
+    reduce_for_speeds,
+    state_space,
+    state_space_pays,
+)
 
 __all__ = ["TorqueContext", "build_context", "solve_speed", "solve_speeds", "QUANTITIES",
            "SWEEP_SAMPLES_PER_MESH"]
@@ -54,6 +62,7 @@ class TorqueContext:
     mean_stiffness: float  # k̄ [N/m]
     position_index: np.ndarray  # (N,) samples at the LTCA positions (the peak and least W are read there)
     modal: ModalBasis | None = None  # all modes, for the reduced-order solve of a block (None: full solves)
+    state_space: bool = False  # solve each speed by the poles of its first-order form (`reduced.state_space`)
 
     @property
     def period(self) -> float:
@@ -73,7 +82,7 @@ def sample_count(op, harmonics=None, samples_per_mesh=SWEEP_SAMPLES_PER_MESH, me
 
 
 def build_context(op, harmonics=None, samples_per_mesh=SWEEP_SAMPLES_PER_MESH, mesh_periods=1,
-                  samples=None, reduced=False) -> TorqueContext:
+                  samples=None, reduced=False, state_space=None) -> TorqueContext:
     """`TorqueContext` from an `run.operating_point` result (any reference speed).
 
     Parameters
@@ -92,6 +101,10 @@ def build_context(op, harmonics=None, samples_per_mesh=SWEEP_SAMPLES_PER_MESH, m
         Keep the modal basis so that each block of speeds may be solved on a reduced-order model
         (`reduced.reduce_for_speeds`, checked against the full solve at the block's lowest and highest speed);
         False: the full sparse solve per harmonic everywhere (the reference).
+    state_space : bool, optional
+        Solve every speed by the eigendecomposition of its first-order form (exact, checked per speed against the
+        full solve at the lowest and highest harmonic); None: where it is cheaper than H sparse LUs
+        (`reduced.state_space_pays`: long excitation cycles, H in the hundreds).
     """
     from .outputs import motion_nodes, static_mesh_force
     s = op["system"]
@@ -133,7 +146,8 @@ def build_context(op, harmonics=None, samples_per_mesh=SWEEP_SAMPLES_PER_MESH, m
         kappa=kappa, ke=ke, static_delta=float(s.V @ wF),
         g0=complex(s.V @ u0), out_dofs=position[out], static_force=static_mesh_force(model, s.torque),
         angle_samples=th, k_samples=k, e_samples=e, mean_stiffness=float(s.mean_stiffness), position_index=index)
-    if reduced and H > 0:
+    ctx.state_space = H > 0 and (state_space_pays(ctx.n, H) if state_space is None else bool(state_space))
+    if (reduced or ctx.state_space) and H > 0:
         shape = (ctx.n, ctx.n)
         ctx.modal = modal_basis(*(sp.csc_matrix((d, indices, indptr), shape=shape) for d in (kd, md, cd, gd)),
                                 ctx.V, ctx.out_dofs)
@@ -179,6 +193,8 @@ def receptances(ctx: TorqueContext, omegas, red: ReducedSystem | None = None):
     D = _dynamic_stiffness(ctx, 0.0, 0.0)  # one matrix on the common pattern, its values replaced per harmonic
     V = ctx.V.astype(complex)
     for i, om in enumerate(omegas):
+        if ctx.state_space and _state_space_speed(ctx, w[i], om, g[i], U[i]):
+            continue
         values = _dynamic_stiffness_values(ctx, w[i], om)  # (H, nnz), every harmonic of the speed at once
         for h in range(H):
             D.data = values[h]
@@ -186,6 +202,21 @@ def receptances(ctx: TorqueContext, omegas, red: ReducedSystem | None = None):
             g[i, h + 1] = ctx.V @ u
             U[i, h + 1] = u[ctx.out_dofs]
     return g, U
+
+
+def _state_space_speed(ctx: TorqueContext, w, omega, g, U) -> bool:
+    """Fill g[1:], U[1:] of one speed from `reduced.state_space`; False (nothing usable) when the check against the
+    full solve at the lowest and highest harmonic exceeds `reduced.STATE_SPACE_TOLERANCE`."""
+    gs, us = state_space(ctx.modal, omega).receptances(w)
+    rows = ctx.out_dofs.ravel()
+    for h in {0, w.size - 1}:
+        exact = full_receptance(ctx, w[h], omega)
+        for a, e, scale in ((gs[h], ctx.V @ exact, np.abs(gs).max()), (us[h], exact[rows], np.abs(us).max())):
+            if not np.all(np.abs(a - e) <= STATE_SPACE_TOLERANCE * max(scale, 1e-300)):
+                return False
+    g[1:] = gs
+    U[1:] = us.reshape(U[1:].shape)
+    return True
 
 
 def _dynamic_stiffness_values(ctx: TorqueContext, w, omega):
