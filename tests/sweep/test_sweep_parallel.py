@@ -49,3 +49,21 @@ def test_unreachable_scheduler_fails_fast_before_any_work(case):
     assert err.value.field == "scheduler"
     assert "127.0.0.1:9" in str(err.value)
     assert time.perf_counter() - t < 10.0
+
+
+def _malloc_environment():
+    import os
+    return {k: os.environ.get(k) for k in ("MALLOC_TRIM_THRESHOLD_", "MALLOC_MMAP_THRESHOLD_")}
+
+
+def test_local_workers_keep_their_heap():
+    """The local workers start with glibc thresholds that keep the LU work arrays on the heap (Dask's default
+    trim threshold of 64 KiB made every factorisation map and unmap them: 4-5 s of system time in the workers for
+    244 points, 0.6-0.7 s with these)."""
+    from helixdyn.dynamics.parallel import WORKER_MALLOC, close, connect
+    client, cluster = connect(2)
+    try:
+        seen = client.run(_malloc_environment)
+    finally:
+        close(client, cluster)
+    assert len(seen) == 2 and all(v == WORKER_MALLOC for v in seen.values())

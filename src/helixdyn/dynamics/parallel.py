@@ -30,6 +30,12 @@ class ClusterError(HelixdynError):
 
 CONNECT_TIMEOUT = 3.0  # [s] to reach a given scheduler
 
+#: glibc settings of the local worker processes. Dask's nanny starts workers with MALLOC_TRIM_THRESHOLD_=64 KiB
+#: (to hand memory back to the system), which also freezes glibc's mmap threshold at 128 KiB: every sparse LU of a
+#: sweep then maps, zeroes and unmaps its work arrays — a third of a worker's CPU time in the kernel, and the reason
+#: two workers were slower than one. These keep blocks up to 32 MiB on the heap and trim only above 256 MiB.
+WORKER_MALLOC = {"MALLOC_TRIM_THRESHOLD_": str(256 << 20), "MALLOC_MMAP_THRESHOLD_": str(32 << 20)}
+
 
 def default_workers() -> int:
     """As many workers as this process may use cores."""
@@ -74,8 +80,10 @@ def connect(workers=1, scheduler=None):
             raise CaseError("scheduler", f"cannot reach the Dask scheduler at {address!r} within "
                                          f"{CONNECT_TIMEOUT:g} s ({reason})") from None
         return client, None
-    cluster = distributed.LocalCluster(n_workers=int(workers), threads_per_worker=1, processes=True,
-                                       dashboard_address=None, silence_logs=logging.ERROR)
+    import dask
+    with dask.config.set({f"distributed.nanny.pre-spawn-environ.{k}": v for k, v in WORKER_MALLOC.items()}):
+        cluster = distributed.LocalCluster(n_workers=int(workers), threads_per_worker=1, processes=True,
+                                           dashboard_address=None, silence_logs=logging.ERROR)
     client = distributed.Client(cluster, set_as_default=False)
     return client, cluster
 
