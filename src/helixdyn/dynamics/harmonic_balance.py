@@ -154,54 +154,18 @@ def solve_harmonic_balance(system, harmonics=None, samples_per_period=None, stab
     H = s.mesh.response_harmonics() if harmonics is None else int(harmonics)
     if H < 0:
         raise CaseError("harmonics", f"must be >= 0, got {H}")
-    if samples_per_period:
-        n_t = int(samples_per_period)
-    else:  # a whole multiple of the LTCA table, so that the record holds every LTCA position
-        n_t = max(s.mesh.samples, 1) * -(-(2 * H + 2) // max(s.mesh.samples, 1))
-    n_t += n_t % 2
-    if n_t < 2 * H + 2:
-        raise CaseError("samples_per_period", f"{samples_per_period} is below 2H+2 = {2 * H + 2} for H = {H}")
+    n_t = _record_length(s, H, samples_per_period)
     w0 = s.fundamental
     c_m = s.mesh_damping
     u, g, static, rec_residual = mesh_receptances(s, H)
     wF = static.solve(s.load)
-    # excitation harmonics (two-sided, index n + H)
-    Hk = s.mesh.harmonics
-    kappa = s.mesh.stiffness_harmonics(2 * H)
-    kappa[2 * H] = 0.0
-    ke_full = np.convolve(s.mesh.stiffness_harmonics(Hk), s.mesh.error_harmonics(Hk))  # index n + 2Hk
-    ke = np.zeros(2 * H + 1, complex)
-    m = min(H, 2 * Hk)
-    ke[H - m:H + m + 1] = ke_full[2 * Hk - m:2 * Hk + m + 1]
-    n = np.arange(H + 1)
-    forcing = ke[H:]  # harmonics of k_m e_m, n ≥ 0 (the mesh damping acts on δ̇ only: no ė_m term)
-    # δ_{-m} = conj(δ_m): Σ_m κ_{n−m} δ_m = (K1 δ)_n + (K2 conj δ)_n over m = 0..H, a real 2(H+1) system
-    K1 = kappa[(n[:, None] - n[None, :]) + 2 * H]
-    K2 = kappa[(n[:, None] + n[None, :]) + 2 * H]
-    K2[:, 0] = 0.0
-    b = g * forcing
-    b[0] += s.V @ wF
-    P, Q = g[:, None] * K1, g[:, None] * K2
-    P[np.diag_indices_from(P)] += 1.0
-    A = np.block([[P.real + Q.real, Q.imag - P.imag], [P.imag + Q.imag, P.real - Q.real]])
-    rhs = np.concatenate([b.real, b.imag])
-    with single_blas_thread():
-        sol = np.linalg.solve(A, rhs)
-    residual = float(np.linalg.norm(A @ sol - rhs) / max(np.linalg.norm(rhs), 1e-300))
-    delta = sol[:H + 1] + 1j * sol[H + 1:]
-    r = K1 @ delta + K2 @ np.conj(delta) - forcing  # r_n, n = 0..H
+    kappa, ke = excitation_harmonics(s.mesh, H)
+    delta, r, residual = _balance(g, kappa, ke[H:], s.V @ wF)
     X = -u * r[:, None]
     X[0] += wF
     X[0] = static.remove_rigid(X[0].real).astype(complex)
-    # sampled response
-    Y = np.zeros((n_t // 2 + 1, s.n_free), complex)
     h = np.arange(H + 1)
-    Y[:H + 1] = X * n_t
-    q = np.fft.irfft(Y, n_t, axis=0)
-    Y[:H + 1] *= (1j * h * w0)[:, None]
-    v = np.fft.irfft(Y, n_t, axis=0)
-    Y[:H + 1] *= (1j * h * w0)[:, None]
-    a = np.fft.irfft(Y, n_t, axis=0)
+    q, v, a = _sampled_motion(X, w0, n_t)
     t = np.arange(n_t) * (s.period_time / n_t)
     dh = np.zeros(n_t // 2 + 1, complex)
     dh[:H + 1] = delta * n_t
@@ -218,7 +182,7 @@ def solve_harmonic_balance(system, harmonics=None, samples_per_period=None, stab
         time=t, pinion_angle=s.speed * t, displacement=s.expand(q), velocity=s.expand(v),
         acceleration=s.expand(a), mesh_deflection=dte, mesh_stiffness=k, mesh_error=em, mesh_force=W,
         periods=1, speed=s.speed, solver="harmonic_balance",
-        settings={"harmonics": H, "samples_per_period": n_t, "mesh_harmonics": Hk,
+        settings={"harmonics": H, "samples_per_period": n_t, "mesh_harmonics": s.mesh.harmonics,
                   "fundamental_Hz": w0 / (2 * np.pi)},
         convergence={"mesh_truncation_error": dict(s.mesh.truncation_error), "last_harmonic_ratio": tail,
                      "residual": residual, "receptance_residual": rec_residual,
@@ -237,6 +201,66 @@ def solve_harmonic_balance(system, harmonics=None, samples_per_period=None, stab
         if not res.stability["stable"]:
             warnings.warn(stability_message(s, res.stability), ParametricInstabilityWarning, stacklevel=2)
     return res
+
+
+def _record_length(s, H, samples_per_period) -> int:
+    """Time samples per period: ``samples_per_period`` or the smallest multiple of the LTCA table ≥ 2H+2, even."""
+    if samples_per_period:
+        n_t = int(samples_per_period)
+    else:  # a whole multiple of the LTCA table, so that the record holds every LTCA position
+        n_t = max(s.mesh.samples, 1) * -(-(2 * H + 2) // max(s.mesh.samples, 1))
+    n_t += n_t % 2
+    if n_t < 2 * H + 2:
+        raise CaseError("samples_per_period", f"{samples_per_period} is below 2H+2 = {2 * H + 2} for H = {H}")
+    return n_t
+
+
+def excitation_harmonics(mesh, H):
+    """Two-sided harmonics of the mesh excitation for a response of H harmonics: κ_{−2H..2H} of k_m − k̄ (index
+    n + 2H, the last zeroed) and (k_m e_m)_{−H..H} (index n + H) [N/m, N]."""
+    Hk = mesh.harmonics
+    kappa = mesh.stiffness_harmonics(2 * H)
+    kappa[2 * H] = 0.0
+    ke_full = np.convolve(mesh.stiffness_harmonics(Hk), mesh.error_harmonics(Hk))  # index n + 2Hk
+    ke = np.zeros(2 * H + 1, complex)
+    m = min(H, 2 * Hk)
+    ke[H - m:H + m + 1] = ke_full[2 * Hk - m:2 * Hk + m + 1]
+    return kappa, ke
+
+
+def _balance(g, kappa, forcing, static_delta):
+    """δ_n (n = 0..H) of δ_n + g_n Σ_m κ_{n−m} δ_m = g_n (k_m e_m)_n + Vᵀ K̄⁺F δ_{n0} with δ_{−m} = conj(δ_m), as a
+    real 2(H+1) system; also r_n = Σ_m κ_{n−m} δ_m − (k_m e_m)_n and the relative residual of the solve."""
+    H = g.size - 1
+    n = np.arange(H + 1)
+    # Σ_m κ_{n−m} δ_m = (K1 δ)_n + (K2 conj δ)_n over m = 0..H (the mesh damping acts on δ̇ only: no ė_m term)
+    K1 = kappa[(n[:, None] - n[None, :]) + 2 * H]
+    K2 = kappa[(n[:, None] + n[None, :]) + 2 * H]
+    K2[:, 0] = 0.0
+    b = g * forcing
+    b[0] += static_delta
+    P, Q = g[:, None] * K1, g[:, None] * K2
+    P[np.diag_indices_from(P)] += 1.0
+    A = np.block([[P.real + Q.real, Q.imag - P.imag], [P.imag + Q.imag, P.real - Q.real]])
+    rhs = np.concatenate([b.real, b.imag])
+    with single_blas_thread():
+        sol = np.linalg.solve(A, rhs)
+    residual = float(np.linalg.norm(A @ sol - rhs) / max(np.linalg.norm(rhs), 1e-300))
+    delta = sol[:H + 1] + 1j * sol[H + 1:]
+    return delta, K1 @ delta + K2 @ np.conj(delta) - forcing, residual
+
+
+def _sampled_motion(X, w0, n_t):
+    """Displacement, velocity and acceleration (n_t, n) over one period from the harmonics X_n (n = 0..H)."""
+    H = X.shape[0] - 1
+    Y = np.zeros((n_t // 2 + 1, X.shape[1]), complex)
+    iw = (1j * np.arange(H + 1) * w0)[:, None]
+    Y[:H + 1] = X * n_t
+    q = np.fft.irfft(Y, n_t, axis=0)
+    Y[:H + 1] *= iw
+    v = np.fft.irfft(Y, n_t, axis=0)
+    Y[:H + 1] *= iw
+    return q, v, np.fft.irfft(Y, n_t, axis=0)
 
 
 def stability_message(system, stab) -> str:

@@ -17,7 +17,7 @@ from scipy.sparse.csgraph import reverse_cuthill_mckee
 
 from ..errors import CaseError
 from ..threads import single_blas_thread
-from .harmonic_balance import _aligned  # the same common-pattern CSC data as the single-point solver
+from .harmonic_balance import _aligned, excitation_harmonics  # the single-point solver's pattern and excitation
 from .reduced import (
     STATE_SPACE_TOLERANCE,
     ModalBasis,
@@ -121,13 +121,7 @@ def build_context(op, harmonics=None, samples_per_mesh=SWEEP_SAMPLES_PER_MESH, m
     static = s.gauged_solver()
     wF = static.solve(s.load)
     u0 = static.solve(s.V)
-    Hk = s.mesh.harmonics
-    kappa = s.mesh.stiffness_harmonics(2 * H)
-    kappa[2 * H] = 0.0
-    ke_full = np.convolve(s.mesh.stiffness_harmonics(Hk), s.mesh.error_harmonics(Hk))
-    ke = np.zeros(2 * H + 1, complex)
-    m = min(H, 2 * Hk)
-    ke[H - m:H + m + 1] = ke_full[2 * Hk - m:2 * Hk + m + 1]
+    kappa, ke = excitation_harmonics(s.mesh, H)
     free_index = -np.ones(model.n_dof, int)
     free_index[np.flatnonzero(model.free)] = np.arange(int(model.free.sum()))
     nodes = [nm for nm, role in motion_nodes(model) if role.startswith("bearing")]
