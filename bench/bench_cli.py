@@ -19,14 +19,13 @@ worker was no faster than serial drawing (ratios to no-figures 1.7-2.6, noisy).
 """
 from __future__ import annotations
 
-import argparse
 import os
-import shutil
 import statistics
 import subprocess
-import sys
 import tempfile
 import time
+
+from timing import ltca_arguments
 
 VARIANTS = {
     "figures": ([], {}),
@@ -38,11 +37,7 @@ VARIANTS = {
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--repeat", type=int, default=5)
-    parser.add_argument("extra", nargs="*", help="extra arguments for helixdyn ltca")
-    a = parser.parse_args()
-    exe = shutil.which("helixdyn") or sys.exit("helixdyn is not installed (pip install -e .)")
+    a, exe = ltca_arguments(__doc__)
     times = {k: [] for k in VARIANTS}
     load0 = os.getloadavg()
     with tempfile.TemporaryDirectory() as tmp:

@@ -10,16 +10,16 @@ the largest top-level imports and whether dask, distributed and matplotlib were 
 """
 from __future__ import annotations
 
-import argparse
 import os
 import re
 import resource
-import shutil
 import statistics
 import subprocess
 import sys
 import tempfile
 import time
+
+from timing import ltca_arguments
 
 PROBE = ("import sys; from helixdyn.cli import main; code = main(sys.argv[1:]); "
          "print(*(m in sys.modules for m in ('dask', 'distributed', 'matplotlib')), file=sys.stderr)")
@@ -47,11 +47,7 @@ def _import_profile(args, out):
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--repeat", type=int, default=5)
-    parser.add_argument("extra", nargs="*", help="extra arguments for helixdyn ltca")
-    a = parser.parse_args()
-    exe = shutil.which("helixdyn") or sys.exit("helixdyn is not installed (pip install -e .)")
+    a, exe = ltca_arguments(__doc__)
     load0 = os.getloadavg()
     runs = {"bare imports": [], "ltca --no-figures": [], "ltca": []}
     with tempfile.TemporaryDirectory() as tmp:

@@ -13,3 +13,16 @@ def best(fn, repeat=5):
         out = fn()
         times.append(time.perf_counter() - t)
     return min(times), out
+
+
+def ltca_arguments(doc: str):
+    """(parsed ``--repeat`` / extra ``helixdyn ltca`` arguments, path of the console script) of a whole-process
+    bench of the main job whose module doc is `doc`."""
+    import argparse
+    import shutil
+    import sys
+    parser = argparse.ArgumentParser(description=doc.splitlines()[0])
+    parser.add_argument("--repeat", type=int, default=5)
+    parser.add_argument("extra", nargs="*", help="extra arguments for helixdyn ltca")
+    exe = shutil.which("helixdyn") or sys.exit("helixdyn is not installed (pip install -e .)")
+    return parser.parse_args(), exe
