@@ -37,7 +37,7 @@ def add_budget_arguments(parser) -> None:
                              f"{format_duration(DEFAULT_MAX_TIME)})")
     parser.add_argument("--max-memory", metavar="SIZE",
                         help=f"refuse the run when its memory estimate exceeds SIZE: 500MB, 4GB (default "
-                             f"{MEMORY_SHARE:.0%} of the memory available)")
+                             f"{100 * MEMORY_SHARE:.0f}%% of the memory available)")
     parser.add_argument("--estimate", action="store_true",
                         help="print the time and memory estimate and stop (nothing is computed or written)")
 
