@@ -20,11 +20,16 @@ pytest.importorskip("skfem")
 
 @pytest.mark.parametrize("teeth, module, hub", [(25, 3.0, 0.4), (22, 8.0, 0.65)])
 def test_tooth_on_body_matches_the_whole_gear_fe(teeth, module, hub):
-    result = compare(teeth, module, hub)
+    _assert_matches_the_whole_gear_fe(teeth, module, hub, "analytic")
+
+
+def _assert_matches_the_whole_gear_fe(teeth, module, hub, path):
+    """Own tooth within ±5 % of the whole-gear FE (pitch point, profile mean), the next tooth within ±10 %."""
+    result = compare(teeth, module, hub, path=path)
     pitch, mean = ratios(result)
     p = result["pitch"]
     near = result["model"][p, 1] / result["fe"][p, 1]
-    print(f"z {teeth} m_n {module} hub {hub}: own pitch {pitch:.3f}, profile mean {mean:.3f}, k=1 {near:.3f}")
+    print(f"{path} z {teeth} m_n {module} hub {hub}: own pitch {pitch:.3f}, profile mean {mean:.3f}, k=1 {near:.3f}")
     assert abs(pitch - 1) <= 0.05 and abs(mean - 1) <= 0.05
     assert abs(near - 1) <= 0.10
 
@@ -159,13 +164,7 @@ def test_fe_path_tooth_on_body_matches_the_whole_gear_fe(teeth, module, hub):
     """The FE compliance path on a bored gear (the FE tables' loaded tooth + the body kernel with the FE tooth's κ
     + the rim's rigid motion) against the whole-gear FE: the own tooth within ±5 % (pitch point, profile mean),
     the next tooth within ±10 %, as the analytic path."""
-    result = compare(teeth, module, hub, path="fe")
-    pitch, mean = ratios(result)
-    p = result["pitch"]
-    near = result["model"][p, 1] / result["fe"][p, 1]
-    print(f"FE path z {teeth} m_n {module} hub {hub}: own pitch {pitch:.3f}, profile mean {mean:.3f}, k=1 {near:.3f}")
-    assert abs(pitch - 1) <= 0.05 and abs(mean - 1) <= 0.05
-    assert abs(near - 1) <= 0.10
+    _assert_matches_the_whole_gear_fe(teeth, module, hub, "fe")
 
 
 @pytest.mark.slow
