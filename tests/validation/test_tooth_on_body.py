@@ -6,7 +6,7 @@ profile, over z = 20–100 and hubs 0.3–0.7 r_f, for two modules (plane elasti
 modules must agree to round-off: a check of the units, not a second data point); the neighbours' coupling within
 ±10 % at k = 1 (the local part of it, the rim's rigid motion being exact, is 25–60 % of the total). The fit of the
 one constant (κ, docs/gear-body.md) used z = 20, 30, 60, 100 with hubs 0.3, 0.5, 0.7 at m_n 5; the fast subset uses
-pairs outside it. The FE's default mesh is within 0.2 % of the fine one (`test_whole_gear_fe_converges`).
+pairs outside it. The FE's default mesh is within 0.5 % of its Richardson limit (`test_whole_gear_fe_converges`).
 """
 import math
 
@@ -20,11 +20,16 @@ pytest.importorskip("skfem")
 
 @pytest.mark.parametrize("teeth, module, hub", [(25, 3.0, 0.4), (22, 8.0, 0.65)])
 def test_tooth_on_body_matches_the_whole_gear_fe(teeth, module, hub):
-    result = compare(teeth, module, hub)
+    _assert_matches_the_whole_gear_fe(teeth, module, hub, "analytic")
+
+
+def _assert_matches_the_whole_gear_fe(teeth, module, hub, path):
+    """Own tooth within ±5 % of the whole-gear FE (pitch point, profile mean), the next tooth within ±10 %."""
+    result = compare(teeth, module, hub, path=path)
     pitch, mean = ratios(result)
     p = result["pitch"]
     near = result["model"][p, 1] / result["fe"][p, 1]
-    print(f"z {teeth} m_n {module} hub {hub}: own pitch {pitch:.3f}, profile mean {mean:.3f}, k=1 {near:.3f}")
+    print(f"{path} z {teeth} m_n {module} hub {hub}: own pitch {pitch:.3f}, profile mean {mean:.3f}, k=1 {near:.3f}")
     assert abs(pitch - 1) <= 0.05 and abs(mean - 1) <= 0.05
     assert abs(near - 1) <= 0.10
 
@@ -62,40 +67,51 @@ def test_tooth_on_body_over_tooth_numbers_hubs_and_modules():
 
 
 def _whole_gear_refinement(z, hub):
-    """Own and neighbour compliances [m/N] of a bored gear on coarse / default / fine meshes."""
+    """Own and neighbour compliances [m/N] and the rim's mean rotation [rad m/N] of a bored gear on coarse /
+    default / fine meshes (each halving every element, the hub circle's polygon included), and the exact
+    rotation of the annulus under the load's torque."""
     from helixdyn.contact.fe.whole_gear import whole_gear_compliance
     from helixdyn.contact.sweep import pitch_rolls
+    from helixdyn.gear.body import torsion_compliance
     pair, gear = bored_gear_pair(z, 5.0, hub)
     values = [whole_gear_compliance(pair, gear, hub * pair.root_radius(gear), [pitch_rolls(pair)[0]], (0, 1),
                                     resolution=res) for res in ("coarse", "default", "fine")]
     own = np.array([v.own[0] for v in values])
     near = np.array([v.deflection[0, 1] for v in values])
-    print(z, hub, own * 1e9, near * 1e9)
-    return own, near
+    rotation = np.array([abs(v.rim_rotation[0]) for v in values])
+    exact = pair.base_radius(gear) * torsion_compliance([hub * pair.root_radius(gear), values[0].rim_radius], [1.0],
+                                                        gear.material.shear_modulus)
+    print(z, hub, own * 1e9, near * 1e9, rotation / exact - 1)
+    return own, near, rotation, exact
+
+
+def _observed_order(values):
+    """Observed order p of three values on meshes halved in turn, and the Richardson estimate of the middle
+    (default) value's error relative to the limit."""
+    p = math.log2((values[1] - values[0]) / (values[2] - values[1]))
+    limit = values[2] + (values[2] - values[1]) / (2**p - 1)
+    return p, abs(values[1] / limit - 1)
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("z, hub", [(20, 0.3), pytest.param(60, 0.5, marks=pytest.mark.xfail(
-    strict=True, reason="the error falls 3.7-fold per halving, not fivefold: 25.499, 25.693, 25.745 nm/kN "
-                        "coarse/default/fine (default 0.20 % off fine)"))])
+@pytest.mark.parametrize("z, hub", [(20, 0.3), (60, 0.5)])
 def test_whole_gear_fe_converges(z, hub):
-    """Own compliance on coarse / default / fine meshes: monotone, the error falling at least fivefold per halving,
-    default within 0.3 % of fine."""
-    own, _ = _whole_gear_refinement(z, hub)
-    assert own[0] < own[1] < own[2]
-    assert own[2] - own[1] < 0.2 * (own[1] - own[0])  # the error falls at least fivefold per halving
-    assert abs(own[1] / own[2] - 1) < 0.003
-    assert math.isfinite(own[2])
-
-
-@pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="the neighbour compliance converges non-monotonically: z = 20, hub 0.3: "
-                                       "17.077, 17.121, 17.038 nm/kN coarse/default/fine, default 0.49 % off fine")
-def test_whole_gear_fe_neighbour_compliance_converges():
-    """The neighbouring tooth's compliance (the body's coupling) on the same meshes: default within 0.3 % of fine."""
-    for z, hub in ((20, 0.3), (60, 0.5)):
-        _, near = _whole_gear_refinement(z, hub)
-        assert abs(near[1] / near[2] - 1) < 0.003
+    """Own and neighbour compliance on coarse / default / fine meshes: monotone, at an observed order between 1.2
+    and 3, and the default within 0.5 % of the Richardson limit (a tenth of the ±5 % the reference serves).
+    Order 2 is the asymptotic rate of the straight-sided quadratic triangles on the curved boundaries (hub circle,
+    fillets, flanks): their polygon error falls fourfold per halving. The rim's mean rotation against the
+    annulus's exact torsion shows that error alone (it converges from above: the hub polygon lies inside the
+    circle), pre-asymptotic on the coarse mesh's 24-node hub (measured z 20: 0.75, 0.24, 0.068 % off exact)."""
+    own, near, rotation, exact = _whole_gear_refinement(z, hub)
+    for values in (own, near):
+        steps = np.diff(values)
+        order, error = _observed_order(values)
+        print(f"order {order:.2f}, default's Richardson error {100 * error:.3f} %")
+        assert steps[0] * steps[1] > 0  # monotone
+        assert 1.2 <= order <= 3.0
+        assert error < 0.005
+    assert np.all(np.diff(rotation) < 0) and rotation[2] > exact
+    assert (rotation[1] - exact) < 0.4 * (rotation[0] - exact) and abs(rotation[2] / exact - 1) < 0.002
 
 
 def test_thin_rim_raises_the_lste_by_the_compliance_change():
@@ -133,3 +149,39 @@ def test_thin_rim_raises_the_lste_by_the_compliance_change():
           f"of {1e6 * float(solid_ds.lste.mean()):.2f} um")
     assert np.all(actual > 0)
     np.testing.assert_allclose(actual, predicted, rtol=0.10)
+
+
+FE_TOOTH_TREND = ("the FE tooth's own compliance less the analytic tooth's grows with z (-0.0012 to -0.0031 mm um/N "
+                  "over z 20-100), which one near-field constant cannot follow (minimax over the grid: 5.6 %): ")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("teeth, module, hub", [
+    (20, 5.0, 0.3), (30, 5.0, 0.7), (60, 5.0, 0.5),
+    pytest.param(100, 5.0, 0.7, marks=pytest.mark.xfail(strict=True, reason=FE_TOOTH_TREND + "pitch point 0.945")),
+    pytest.param(20, 5.0, 0.7, marks=pytest.mark.xfail(strict=True, reason=FE_TOOTH_TREND + "profile mean 1.058"))])
+def test_fe_path_tooth_on_body_matches_the_whole_gear_fe(teeth, module, hub):
+    """The FE compliance path on a bored gear (the FE tables' loaded tooth + the body kernel with the FE tooth's κ
+    + the rim's rigid motion) against the whole-gear FE: the own tooth within ±5 % (pitch point, profile mean),
+    the next tooth within ±10 %, as the analytic path."""
+    _assert_matches_the_whole_gear_fe(teeth, module, hub, "fe")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("teeth, module, helix, bores", [((31, 67), 4.0, 15.0, (50.0, 70.0)),
+                                                        ((23, 41), 3.0, 25.0, (40.0, 60.0))])
+def test_fe_and_analytic_paths_agree_on_bored_pairs(teeth, module, helix, bores):
+    """Mean k_m of error-free bored helical pairs (300 N/mm) with the gear body: the FE path within 5 % of the
+    analytic one (before the body kernel entered the FE path: 11 % apart on the 31/67 pair)."""
+    from dataclasses import replace
+
+    from helixdyn.contact.sweep import mean_transverse_stiffness, sweep_pair
+    base = sweep_pair(*teeth, module, helix, 10 * module)
+    pair = replace(base, pinion=replace(base.pinion, bore_diameter=bores[0] * 1e-3),
+                   wheel=replace(base.wheel, bore_diameter=bores[1] * 1e-3))
+    settings = {"positions": 16, "points": 40}
+    analytic = mean_transverse_stiffness(pair, **settings)
+    fe = mean_transverse_stiffness(pair, "fe", **settings)
+    print(f"{teeth} m_n {module} beta {helix} bores {bores}: k_m cos^2 beta_b analytic {analytic * 1e-6:.1f}, "
+          f"FE {fe * 1e-6:.1f} N/um, FE/analytic {fe / analytic:.3f}")
+    assert abs(fe / analytic - 1) <= 0.05
