@@ -24,11 +24,9 @@ from timing import best
 
 def build(case, ltca, errors, torque, speed=5000.0):
     from helixdyn.dynamics.equations import DynamicSystem
-    from helixdyn.system.case_section import parse_system, system_table
+    from helixdyn.pipeline import system_model
     from helixdyn.system.excitation import MeshExcitation
-    raw = dict(system_table(case))
-    raw["power"] = dict(raw["power"], torque_Nm=torque)
-    model = parse_system(raw, case.pair, case)
+    model = system_model(case, torque)
     return DynamicSystem.build(model, MeshExcitation.from_ltca(ltca[errors], torque), speed)
 
 

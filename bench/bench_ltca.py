@@ -41,7 +41,8 @@ from helixdyn.case import load_case  # noqa: E402
 from helixdyn.contact import solver as solver_module  # noqa: E402
 from helixdyn.contact.compliance import make_compliance  # noqa: E402
 from helixdyn.contact.grid import contact_grid  # noqa: E402
-from helixdyn.contact.ltca import PositionBuilder, describe_estimate, estimate_ltca, ltca_workers, mesh_force, run_ltca  # noqa: E402
+from helixdyn.contact.ltca import describe_estimate, estimate_ltca, mesh_force, run_ltca  # noqa: E402
+from helixdyn.contact.positions import PositionBuilder, ltca_workers  # noqa: E402
 from helixdyn.contact.solver import rigid_guess, solve_contact  # noqa: E402
 from helixdyn.gear.deviations import separation  # noqa: E402
 from helixdyn.threads import single_blas_thread  # noqa: E402
@@ -111,8 +112,8 @@ def position(case, slices, phase=0.37):
     pair = case.pair
     grid = contact_grid(pair, np.array([(phase - 1 / 32) * pair.mesh_angle, phase * pair.mesh_angle]), slices)
     eps = separation(pair, grid, case.errors("short"))
-    comp = make_compliance(pair, case.ltca.compliance, case.ltca.face_coupling)
-    b = PositionBuilder(pair, grid, eps, comp, case.ltca.local_contact)
+    comp = make_compliance(pair, case.ltca.model.compliance, case.ltca.model.face_coupling)
+    b = PositionBuilder(pair, grid, eps, comp, case.ltca.model.local_contact)
     return b.model(0), b.model(1)
 
 
@@ -131,7 +132,7 @@ def warm_guess(prev, prev_sol, pm, force):
 
 
 def single_solves(case, rounds):
-    for slices, target in ((case.ltca.points_per_line, 8.0), (220, 2.5)):
+    for slices, target in ((case.ltca.model.points_per_line, 8.0), (220, 2.5)):
         prev, pm = position(case, slices)
         n = pm.separation.size
         a = spd(n)

@@ -9,13 +9,14 @@ Times the yuan2018 system (given mean mesh stiffness, so no LTCA in the loop) at
 from __future__ import annotations
 
 import copy
+from dataclasses import replace
 
 import numpy as np
 from timing import best
 
 from helixdyn.case import load_case
+from helixdyn.pipeline import system_model
 from helixdyn.system import solve_modes, solve_static
-from helixdyn.system.case_section import parse_system
 
 
 def main():
@@ -26,7 +27,7 @@ def main():
     for label, element_mm in (("yuan2018 (case)", 20.0), ("yuan2018 refined", 4.0)):
         r = copy.deepcopy(raw)
         r["max_element_length_mm"] = element_mm
-        t_parse, model = best(lambda: parse_system(r, case.pair))
+        t_parse, model = best(lambda: system_model(replace(case, raw=dict(case.raw, system=r))))
         t_asm, _ = best(lambda: model.assemble())
         t_static, _ = best(lambda: solve_static(model, 2500.0))
         t_modes, res = best(lambda: solve_modes(model, 20), repeat=3)

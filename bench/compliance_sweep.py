@@ -47,7 +47,7 @@ def fe_sector(teeth_list):
     import dataclasses
 
     from helixdyn.contact.compliance import slice_compliance
-    from helixdyn.contact.fe_mesh import RESOLUTIONS
+    from helixdyn.contact.fe.mesh import RESOLUTIONS
     print(f"{'teeth':>5} {'z1/z2':>7} {'FE/ISO':>7} {'an/ISO':>7} {'an/FE':>7}")
     for n in teeth_list:
         res = dataclasses.replace(RESOLUTIONS["coarse"], name=f"coarse-{n}-teeth", teeth=n)
@@ -75,7 +75,7 @@ def body_depth(depths, teeth=13):
     import dataclasses
 
     from helixdyn.contact.compliance import slice_compliance
-    from helixdyn.contact.fe_mesh import RESOLUTIONS
+    from helixdyn.contact.fe.mesh import RESOLUTIONS
     res = dataclasses.replace(RESOLUTIONS["coarse"], name=f"coarse-{teeth}-teeth", teeth=teeth)
     pairs = ((20, 20), (20, 40), (30, 60))
     print(f"coarse FE, {teeth}-tooth sector; one tooth loaded at the pitch point, uniform line load; deflections per"

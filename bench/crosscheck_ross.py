@@ -43,13 +43,15 @@ import copy
 import io
 import warnings
 from contextlib import redirect_stderr, redirect_stdout
+from dataclasses import replace
 
 import numpy as np
 import scipy.linalg as sla
 
 from helixdyn.case import load_case
+from helixdyn.pipeline import system_model
 from helixdyn.system import solve_modes
-from helixdyn.system.case_section import parse_system, system_table
+from helixdyn.system.case_section import system_table
 
 with warnings.catch_warnings(), redirect_stdout(io.StringIO()), redirect_stderr(io.StringIO()):
     warnings.simplefilter("ignore")
@@ -77,7 +79,7 @@ def helixdyn_model(element_mm=20.0, shear=True, rotary_inertia=True, mesh_stiffn
     raw["max_element_length_mm"] = element_mm
     for s in raw["shafts"].values():
         s["shear"], s["rotary_inertia"] = shear, rotary_inertia
-    model = parse_system(raw, case.pair, case)
+    model = system_model(replace(case, raw=dict(case.raw, system=raw)))
     if mesh_stiffness is not None:  # the case parser wants k > 0; 0 uncouples the shafts
         model.mesh.element.stiffness = float(mesh_stiffness)
     return model
@@ -144,8 +146,9 @@ def time_response_check(speed=100.0, force=100.0, frequency=420.0, step=1e-5, st
     """
     import time
 
-    from helixdyn.dynamics.equations import DynamicSystem, MeshSeries
+    from helixdyn.dynamics.equations import DynamicSystem
     from helixdyn.dynamics.newmark import integrate_newmark
+    from helixdyn.dynamics.series import MeshSeries
     from helixdyn.system.modal import damping_matrix
 
     model = helixdyn_model()

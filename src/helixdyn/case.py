@@ -205,20 +205,13 @@ _PAIR_KEYS = {"centre_distance": "pair.centre_distance_mm", "transverse_contact_
 @dataclass(frozen=True)
 class LtcaSettings:
     """The ``[ltca]`` table: default torques [N m] and error set, the `LtcaModel` and whether (and how) the LTCA
-    is coupled to the deflection of the ``[system]`` model.
-
-    The model's attributes read through (``case.ltca.compliance``)."""
+    is coupled to the deflection of the ``[system]`` model (the model's settings: ``case.ltca.model``)."""
 
     torques: tuple
     errors: str
     model: LtcaModel = field(default_factory=LtcaModel)
     system_deflection: bool = False  # couple the LTCA to the [system] model's deflection
     coupling: object = None  # deflection.iteration.CouplingSettings (None: the defaults)
-
-    def __getattr__(self, name):
-        if name != "model" and name in LtcaModel.__dataclass_fields__:
-            return getattr(self.model, name)
-        raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
 
 
 @dataclass(frozen=True)

@@ -2,7 +2,8 @@
 import numpy as np
 import scipy.sparse as sp
 
-from helixdyn.dynamics.equations import DynamicSystem, MeshSeries
+from helixdyn.dynamics.equations import DynamicSystem
+from helixdyn.dynamics.series import MeshSeries
 
 # two rigid gears on the mesh spring: polar inertias [kg m²], base radii [m]
 I1, I2, R1, R2 = 0.02, 0.08, 0.05, 0.10

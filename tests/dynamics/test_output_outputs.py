@@ -3,6 +3,7 @@ output is known in closed form (a static deflection plus prescribed harmonic mot
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 from types import SimpleNamespace
 
 import numpy as np
@@ -11,8 +12,9 @@ import pytest
 from helixdyn.case import load_case
 from helixdyn.dynamics.outputs import motion_nodes, response_outputs, static_mesh_force
 from helixdyn.dynamics.spectrum import MINUS
+from helixdyn.pipeline import system_model
 from helixdyn.system import solve_static
-from helixdyn.system.case_section import parse_system, system_table
+from helixdyn.system.case_section import system_table
 
 SPEED_RPM = 5000.0
 TORQUE = 2500.0
@@ -23,7 +25,7 @@ def model():
     case = load_case("yuan2018")
     raw = system_table(case)
     raw = dict(raw, mesh=dict(raw["mesh"], stiffness="given"))  # no LTCA needed for these tests
-    return parse_system(raw, case.pair, case)
+    return system_model(replace(case, raw=dict(case.raw, system=raw)))
 
 
 def synthetic(model, shapes, samples_per_mesh=32, revolutions=1):

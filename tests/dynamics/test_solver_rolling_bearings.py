@@ -9,9 +9,10 @@ import numpy as np
 import pytest
 
 import helixdyn
-from helixdyn.dynamics.equations import DynamicSystem, MeshSeries
+from helixdyn.dynamics.equations import DynamicSystem
 from helixdyn.dynamics.harmonic_balance import solve_harmonic_balance
 from helixdyn.dynamics.run import operating_point
+from helixdyn.dynamics.series import MeshSeries
 
 TORQUE = 2500.0
 

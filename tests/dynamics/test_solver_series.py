@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from helixdyn.dynamics.equations import MeshSeries
+from helixdyn.dynamics.series import MeshSeries
 from helixdyn.errors import CaseError
 
 

@@ -4,10 +4,11 @@ import pytest
 
 from helixdyn.case import load_case
 from helixdyn.contact.ltca import run_ltca
-from helixdyn.dynamics.equations import DynamicSystem, MeshSeries
+from helixdyn.dynamics.equations import DynamicSystem
 from helixdyn.dynamics.harmonic_balance import solve_harmonic_balance
 from helixdyn.dynamics.newmark import integrate_newmark, integrate_newmark_direct
-from helixdyn.system.case_section import parse_system, system_table
+from helixdyn.dynamics.series import MeshSeries
+from helixdyn.pipeline import system_model
 from helixdyn.system.excitation import MeshExcitation
 from helixdyn.system.modal import damping_matrix
 
@@ -26,9 +27,7 @@ def ltca(case):
 
 
 def system(case, ltca, errors, torque, speed=SPEED):
-    raw = dict(system_table(case))
-    raw["power"] = dict(raw["power"], torque_Nm=torque)
-    model = parse_system(raw, case.pair, case)
+    model = system_model(case, torque, ltca=ltca[case.ltca.errors])  # k̄ of the case's error set at the torque
     return DynamicSystem.build(model, MeshExcitation.from_ltca(ltca[errors], torque), speed)
 
 

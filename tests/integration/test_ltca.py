@@ -11,7 +11,8 @@ import pytest
 
 from helixdyn.contact.compliance import make_compliance, pair_flexibility
 from helixdyn.contact.grid import contact_grid, positions
-from helixdyn.contact.ltca import build_positions, mesh_force, mesh_quantities, run_ltca
+from helixdyn.contact.ltca import mesh_force, run_ltca
+from helixdyn.contact.positions import build_positions, mesh_quantities
 from helixdyn.contact.solver import solve_contact
 from helixdyn.errors import CaseError
 from helixdyn.gear.deviations import Component, ErrorSet

@@ -17,8 +17,9 @@ from helixdyn.contact import ltca
 from helixdyn.contact import positions as position_problems
 from helixdyn.contact.compliance import make_compliance, pair_flexibility
 from helixdyn.contact.grid import contact_grid, positions
-from helixdyn.contact.ltca import PositionBuilder, estimate_ltca, parse_cycle, run_ltca
-from helixdyn.contact.model import LtcaModel
+from helixdyn.contact.ltca import estimate_ltca, run_ltca
+from helixdyn.contact.model import LtcaModel, parse_cycle
+from helixdyn.contact.positions import PositionBuilder
 from helixdyn.errors import CaseError
 from helixdyn.gear.deviations import separation
 from helixdyn.threads import single_blas_thread
@@ -50,9 +51,9 @@ def test_parallel_run_equals_serial_run(hunting, monkeypatch):
 def test_workers_setting_is_validated(monkeypatch):
     monkeypatch.setenv("HELIXDYN_WORKERS", "two")
     with pytest.raises(CaseError, match="HELIXDYN_WORKERS"):
-        ltca.ltca_workers(10**6)
+        position_problems.ltca_workers(10**6)
     monkeypatch.delenv("HELIXDYN_WORKERS")
-    assert ltca.ltca_workers(ltca.PARALLEL_MIN_SOLVES - 1) == 1
+    assert position_problems.ltca_workers(position_problems.PARALLEL_MIN_SOLVES - 1) == 1
 
 
 def test_phase_reuse_gives_the_fresh_flexibility(hunting):
@@ -181,7 +182,7 @@ def test_case_file_cycle_number_and_bad_value(tmp_path):
     good, bad = tmp_path / "four.toml", tmp_path / "bad.toml"
     good.write_text(text.replace('cycle = "auto"', 'cycle = "4"'))
     bad.write_text(text.replace('cycle = "auto"', 'cycle = "hunt"'))
-    assert load_case(good).ltca.cycle == 4
+    assert load_case(good).ltca.model.cycle == 4
     with pytest.raises(CaseError, match=r"ltca\.cycle.*got 'hunt'"):
         load_case(bad)
 

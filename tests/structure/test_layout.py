@@ -120,9 +120,11 @@ def test_system_model_errors_name_the_quantity_and_the_case_names_the_key():
     case = load_case("textbook_spur_rotor")
     raw = dict(case.raw["system"])
     raw["mesh"] = dict(raw["mesh"], stiffness_N_per_m=-1.0)
-    from helixdyn.system.case_section import parse_system
+    from dataclasses import replace
+
+    from helixdyn.pipeline import system_model
     with pytest.raises(CaseError, match=r"^system\.mesh\.stiffness_N_per_m"):
-        parse_system(raw, case.pair)
+        system_model(replace(case, raw=dict(case.raw, system=raw)))
 
 
 def test_run_ltca_without_a_case_gives_the_case_numbers():

@@ -97,14 +97,11 @@ def test_settings_the_dynamics_will_read_are_parsed(case):
 
 
 def test_parser_alone_never_runs_the_ltca(case, monkeypatch):
-    from helixdyn.errors import InputError
-    from helixdyn.system.case_section import build_system, parse_system
+    from helixdyn.system.case_section import build_system
     ds = run_ltca(case, torques=[2500])
-    via_pipeline = parse_system(system_table(case), case.pair, case)  # compatibility: the pipeline runs the LTCA
+    via_pipeline = pipeline.system_model(case)  # the pipeline runs the LTCA
     assert via_pipeline.mesh.element.stiffness == pytest.approx(float(ds.mesh_stiffness.mean()), rel=1e-12)
     monkeypatch.setattr("helixdyn.contact.ltca.run_ltca", lambda *a, **k: pytest.fail("no LTCA expected"))
-    with pytest.raises(InputError, match="system.mesh.stiffness.*pipeline"):
-        parse_system(system_table(case), case.pair)
     assert build_system(system_table(case), case.pair, 9e8).mesh.element.stiffness == 9e8
 
 

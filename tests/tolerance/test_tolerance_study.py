@@ -11,8 +11,8 @@ from helixdyn.contact.model import LtcaModel
 from helixdyn.errors import InputError
 from helixdyn.gear.deviations import ErrorSet
 from helixdyn.tolerance import ToleranceModel, ToleranceStudy, run_tolerance_study
+from helixdyn.tolerance.result import OUTPUTS
 from helixdyn.tolerance.sampling import sample_error_sets
-from helixdyn.tolerance.study import OUTPUTS
 
 COARSE = LtcaModel(positions_per_mesh=8, points_per_line=12)
 TORQUES = [300.0, 1500.0]

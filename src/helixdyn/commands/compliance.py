@@ -22,7 +22,7 @@ def register(sub) -> None:
 
 
 def _resolution(args, case) -> str:
-    return args.resolution or getattr(case.ltca, "fe_resolution", "default") or "default"
+    return args.resolution or case.ltca.model.fe_resolution or "default"
 
 
 def run(args) -> int:

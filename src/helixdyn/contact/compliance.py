@@ -1,6 +1,6 @@
 """Global tooth compliance: the flexibility matrix λ of paper Eq. 1 (normal direction, m/N).
 
-Interface (shared with the FE tables of `fe_compliance`): a *flank compliance* of one gear answers
+Interface (shared with the FE tables of `fe.compliance`): a *flank compliance* of one gear answers
 ``influence(tooth_offset, roll_i, face_i, roll_j, face_j)`` — the normal displacement of that gear's flank at
 point i per unit normal force at point j, global deformation only (bending, shear, axial compression,
 fillet/rim), local contact flattening excluded. The pair's flexibility is the sum over both gears
@@ -336,7 +336,7 @@ _FACE_TABLES: dict = {}
 def make_compliance(pair: GearPair, model: str = "analytic", coupling_length: float | None = None, **options):
     """Flank compliances (pinion, wheel) for ``model`` = "analytic" or "fe".
 
-    Options: for "fe" those of `fe_compliance.fe_flank_compliance`; for "analytic" ``face_step`` [m], the face width
+    Options: for "fe" those of `fe.compliance.fe_flank_compliance`; for "analytic" ``face_step`` [m], the face width
     of the strip each contact point stands for (the LTCA grid's), which makes the face kernel the strip average,
     and ``body`` (default True): the gear body's part (`SliceCompliance`).
     """
@@ -345,7 +345,7 @@ def make_compliance(pair: GearPair, model: str = "analytic", coupling_length: fl
         return (SliceCompliance(pair, pair.pinion, coupling_length, face_step=step, body=body, role="pinion"),
                 SliceCompliance(pair, pair.wheel, coupling_length, face_step=step, body=body, role="wheel"))
     if model == "fe":
-        from .fe_compliance import fe_flank_compliance  # optional part: needs scikit-fem
+        from .fe.compliance import fe_flank_compliance  # optional part: needs scikit-fem
         return (fe_flank_compliance(pair, pair.pinion, **options), fe_flank_compliance(pair, pair.wheel, **options))
     from ..errors import CaseError
     raise CaseError("ltca.compliance", f"must be 'analytic' or 'fe', got {model!r}")

@@ -22,16 +22,7 @@ from ..threads import single_blas_thread
 from .compliance import make_compliance
 from .grid import contact_grid, positions
 from .model import LtcaModel, parse_cycle
-from .positions import (  # noqa: F401 (re-exported: the position machinery used to live here)
-    PARALLEL_MIN_SOLVES,
-    WARM_CHAIN,
-    PositionBuilder,
-    PositionModel,
-    build_positions,
-    ltca_workers,
-    mesh_quantities,
-    solve_positions,
-)
+from .positions import WARM_CHAIN, PositionBuilder, ltca_workers, solve_positions
 
 NORMAL = "contact normal (flank normal in the plane of action, inclined by the base helix angle)"
 

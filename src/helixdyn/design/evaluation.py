@@ -18,7 +18,7 @@ from ..errors import ConvergenceError
 from ..tolerance.grid import StudyGrid
 from ..tolerance.sampling import on_design, sample_error_sets
 from ..tolerance.study import study_cycle
-from .metrics import CONSTRAINTS, DYNAMIC, QUANTITIES, flank_loads, over_draws, over_spectrum, per_torque
+from .metrics import DYNAMIC, QUANTITIES, flank_loads, over_draws, over_spectrum, per_torque
 
 #: candidates per task of a nominal design (a robust candidate is a task of its own)
 BLOCK_CANDIDATES = 8
@@ -104,4 +104,4 @@ def evaluate_block(evaluator: Evaluator, points) -> list[dict]:
         return [evaluator.evaluate(x) for x in points]
 
 
-__all__ = ["Evaluator", "evaluate_block", "BLOCK_CANDIDATES", "CONSTRAINTS"]
+__all__ = ["Evaluator", "evaluate_block", "BLOCK_CANDIDATES"]

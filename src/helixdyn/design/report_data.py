@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .metrics import QUANTITIES, per_torque
+from .metrics import QUANTITIES
 
 #: Harris map: torques from this share of the largest spectrum torque ...
 MAP_FROM, MAP_TO, MAP_POINTS = 0.05, 1.5, 24
@@ -173,4 +173,4 @@ def _attrs(problem, evaluator, best, base_score) -> dict:
     return a
 
 
-__all__ = ["report_dataset", "harris_map", "design_load", "sensitivities", "shown_candidates", "per_torque"]
+__all__ = ["report_dataset", "harris_map", "design_load", "sensitivities", "shown_candidates"]

@@ -9,7 +9,7 @@ import numpy as np
 
 from ..errors import ConvergenceError, InputError
 from .evaluation import BLOCK_CANDIDATES, Evaluator, evaluate_block
-from .metrics import CONSTRAINTS, QUANTITIES
+from .metrics import QUANTITIES
 from .search import budget, initial_radius, refine, space_filling, starting_points
 
 
@@ -158,4 +158,4 @@ def _best(problem, scores) -> int:
                                        "feasible; relax one of them or widen the ranges")
 
 
-__all__ = ["run_design", "CONSTRAINTS"]
+__all__ = ["run_design"]

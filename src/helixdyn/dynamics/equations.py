@@ -45,7 +45,7 @@ import scipy.sparse.linalg as spla
 from ..errors import CaseError
 from .series import MeshSeries
 
-__all__ = ["MeshSeries", "DynamicSystem"]
+__all__ = ["DynamicSystem"]
 
 # ---- equation of motion ----------------------------------------------------------------------------------------
 class GaugedSolver:

@@ -22,7 +22,6 @@ import math
 import numpy as np
 
 from ..errors import CaseError, choose, renamed
-from ..gear.iso6336 import pair_mesh_stiffness
 from ..schema import MATERIAL, parse_table
 from .bearing import RollingBearing
 from .case_schema import _DIAG, BEARING, DAMPING, GEAR_BLANK, LUMPED, MESH, POWER, SEGMENT, SHAFT, SYSTEM
@@ -142,28 +141,6 @@ def system_settings(raw: dict) -> SystemSettings:
         damping=StructuralDamping(damping["structural"], damping["damping_ratio"], tuple(damping["frequencies_Hz"])),
         pinion_rotation=mesh["pinion_rotation"], loaded_flank=mesh["loaded_flank"],
         description=top["description"], assumptions=tuple(top["assumptions"] or ()))
-
-
-def parse_system(raw: dict, pair, case=None, *, mesh_stiffness=None) -> SystemModel:
-    """The `SystemModel` of a ``[system]`` table (compatibility entry; new code: `build_system` with an explicit
-    stiffness, or `helixdyn.pipeline.system_model` for a case).
-
-    For ``stiffness = "ltca"`` pass the stiffness in (``mesh_stiffness``) or the `case`, whose LTCA
-    `helixdyn.pipeline` then runs; this function itself runs nothing.
-    """
-    settings = system_settings(raw)
-    if mesh_stiffness is None:
-        if settings.mesh_stiffness == "ltca":
-            if case is None:
-                raise CaseError("system.mesh.stiffness", "'ltca' needs the LTCA's mean k_m: use "
-                                                         "helixdyn.pipeline.system_model(case) or pass mesh_stiffness")
-            from ..pipeline import mesh_stiffness as from_case  # the pipeline imports this module: lazy
-            mesh_stiffness = from_case(case, settings).excitation
-        elif settings.mesh_stiffness == "given":
-            mesh_stiffness = settings.given_mesh_stiffness
-        else:
-            mesh_stiffness = pair_mesh_stiffness(pair)["normal_N_per_m"]
-    return build_system(raw, pair, mesh_stiffness, case.ltca.model.gear_body if case is not None else "elastic")
 
 
 def build_system(raw: dict, pair, mesh_stiffness, gear_body: str = "elastic") -> SystemModel:

@@ -19,7 +19,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from ..threads import single_blas_thread
-from .model import AXIAL, LATERAL, TORSIONAL
+from .components import AXIAL, LATERAL, TORSIONAL
 
 DENSE_LIMIT = 800  # free DOFs up to which a dense solve is used
 CLASS_THRESHOLD = 0.8

@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import InputError, choose
-from .components import AXIAL, LATERAL, TORSIONAL, GearMesh, Matrices, Node, Shaft, shaft_stations
+from .components import GearMesh, Matrices, Node, Shaft, shaft_stations
 from .components import assemble_blocks as _coo
 from .elements import (
     DOF_ALIASES,
@@ -32,7 +32,7 @@ from .elements import (
 )
 from .rigid import rigid_modes
 
-__all__ = ["SystemModel", "Node", "Shaft", "GearMesh", "Matrices", "shaft_stations", "LATERAL", "AXIAL", "TORSIONAL"]
+__all__ = ["SystemModel"]
 
 
 @dataclass

@@ -1,7 +1,7 @@
 """`ToleranceStudy`: the result of a tolerance study, with its summary, variance shares, table and figure.
 
-The dataset holds per sample the drawn values and the outputs of `study.OUTPUTS` (sample, torque), with
-``study.DYNAMIC_OUTPUTS`` (sample, torque, speed) when the study ran the dynamics, and the error-free value of
+The dataset holds per sample the drawn values and the outputs of `OUTPUTS` (sample, torque), with
+``DYNAMIC_OUTPUTS`` (sample, torque, speed) when the study ran the dynamics, and the error-free value of
 each output (``error_free_<name>``). The methods here treat an output at one speed as one target, labelled
 ``"<name> at <speed> rpm"``.
 """

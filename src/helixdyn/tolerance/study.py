@@ -35,8 +35,8 @@ from ..errors import InputError
 from ..gear.deviations import ErrorSet
 from ..gear.geometry import GearPair
 from .grid import HARMONICS, StudyGrid
-from .result import DYNAMIC_OUTPUTS, FEATURES, OUTPUTS, ToleranceStudy
-from .sampling import KINDS, ToleranceModel, on_design, sample_error_sets
+from .result import DYNAMIC_OUTPUTS, OUTPUTS, ToleranceStudy
+from .sampling import ToleranceModel, on_design, sample_error_sets
 
 #: samples per task; small enough for progress, large enough that a task outlasts its overhead
 BLOCK_SAMPLES = 8
@@ -273,5 +273,4 @@ def _dataset(pair, tolerances, s, label, torques, periods, drawn, outputs, basel
     return xr.Dataset(data, coords=coords, attrs=attrs)
 
 
-__all__ = ["run_tolerance_study", "ToleranceStudy", "study_cycle", "OUTPUTS",
-           "DYNAMIC_OUTPUTS", "FEATURES", "KINDS"]
+__all__ = ["run_tolerance_study", "study_cycle"]

@@ -6,7 +6,7 @@ tooth in the middle of the sector):
 
 * **tooth block** — from the junction radius r_c (half-way up the root fillet) to the tip circle; nodes at
   radius r and angle ``a·p + s·half_angle(r)`` for ``s`` in [−1, 1]: the −1 column is the −angle flank (the
-  loaded flank, see `fe_compliance`), the +1 column the opposite flank;
+  loaded flank, see `fe.compliance`), the +1 column the opposite flank;
 * **rim band** — below the fillets and the tooth foot: top boundary = left fillet (from the space centre on the
   root circle up to r_c), foot arc at r_c, right fillet back down; bottom boundary = an arc one module below the
   root circle; columns interpolated in polar coordinates;
