@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import functools
 import hashlib
+import os
 import re
 from pathlib import Path
 
@@ -28,6 +29,14 @@ ROOT = Path(__file__).parent
 # ``from .x import a, b``, ``from ..x import (a, b)``, ``from helixdyn.x import a``, ``import helixdyn.x``
 _IMPORT = re.compile(r"^\s*(?:from\s+(?P<module>\.+[\w.]*|helixdyn[\w.]*)\s+import\s+(?P<names>\([^)]*\)|[^\n#]+)"
                      r"|import\s+(?P<plain>helixdyn[\w.]*))", re.MULTILINE)
+
+
+def cache_folder(cache_dir=None) -> Path:
+    """The cache folder: `cache_dir`, else ``$HELIXDYN_CACHE``, else ``~/.cache/helixdyn``."""
+    if cache_dir is not None:
+        return Path(cache_dir)
+    env = os.environ.get("HELIXDYN_CACHE")
+    return Path(env) if env else Path.home() / ".cache" / "helixdyn"
 
 
 class DamagedEntry(Exception):

@@ -98,11 +98,12 @@ def _excitation(case, torque, errors=None, *, ltca=None, cache=None, settings=No
                   f"{ltca.attrs.get('error_set', '?')}), {how}")
         return MeshExcitation.from_ltca(ltca, torque), "given", detail, None
     from . import result_cache
+    from .cache_entry import cache_folder
     from .contact.ltca import run_ltca
 
     pair, es, _, model = case.ltca_inputs(torques=[torque], errors=errors, **(settings or {}))
     coupled = case.ltca.system_deflection
-    folder = None if cache is None else result_cache.cache_folder(None if cache == DEFAULT_CACHE else cache)
+    folder = None if cache is None else cache_folder(None if cache == DEFAULT_CACHE else cache)
     key = None
     if folder is not None:
         # a coupled LTCA also depends on the [system] table, the coupling's settings and the system's code

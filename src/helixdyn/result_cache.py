@@ -11,7 +11,6 @@
 """
 from __future__ import annotations
 
-import os
 import warnings
 from pathlib import Path
 
@@ -27,14 +26,6 @@ CODE = ("helixdyn.contact.ltca", "helixdyn.system.excitation", "helixdyn.result_
 COUPLED_CODE = CODE + ("helixdyn.deflection.coupled_ltca",)
 #: physical bounds on what an entry may hold: variable -> (lower, upper, unit); far outside any gear pair
 BOUNDS = {"mesh_stiffness": (1.0, 1e13, "N/m"), "lcme": (-0.1, 0.1, "m"), "pinion_angle": (-1e3, 1e3, "rad")}
-
-
-def cache_folder(cache_dir=None) -> Path:
-    """The cache folder: `cache_dir`, else ``$HELIXDYN_CACHE``, else ``~/.cache/helixdyn``."""
-    if cache_dir is not None:
-        return Path(cache_dir)
-    env = os.environ.get("HELIXDYN_CACHE")
-    return Path(env) if env else Path.home() / ".cache" / "helixdyn"
 
 
 def code_fingerprint(coupled: bool = False) -> str:

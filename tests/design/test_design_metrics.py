@@ -11,8 +11,7 @@ from helixdyn import Gear, GearPair, LtcaModel
 from helixdyn.contact.ltca import mesh_force
 from helixdyn.design import DesignSpace, Modification
 from helixdyn.design.case_file import toml_text
-from helixdyn.design.metrics import flank_loads, per_torque
-from helixdyn.design.result import pareto_front
+from helixdyn.design.metrics import flank_loads, pareto_front, per_torque
 from helixdyn.errors import InputError
 from helixdyn.gear.deviations import Component, ErrorSet, GearErrors
 from helixdyn.tolerance.grid import StudyGrid

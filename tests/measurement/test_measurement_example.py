@@ -7,13 +7,14 @@ import math
 import numpy as np
 import pytest
 
+from helixdyn.case import load_case
 from helixdyn.gear.inspection import trace_deviations
 from helixdyn.measurement import example_measurement, inspect_measurement, read_measurement
 from helixdyn.measurement.example import NOISE, write_example
 
 
 def test_the_shipped_files_are_what_the_generator_writes(tmp_path):
-    written = write_example(tmp_path)
+    written = write_example(tmp_path, load_case("yuan2018").pair)
     shipped = example_measurement("pinion").parent
     names = sorted(p.name for p in tmp_path.iterdir())
     assert names == sorted(p.name for p in shipped.iterdir() if p.name.startswith("yuan2018-"))

@@ -1,6 +1,5 @@
-"""Structure a reader relies on: no import cycles, a light ``import helixdyn``, no forced plotting backend,
-domain errors that name the quantity and case errors that name the case-file key."""
-import ast
+"""Structure a reader relies on (the import and length rules are in `test_rules.py`): a light ``import helixdyn``,
+no forced plotting backend, domain errors that name the quantity and case errors that name the case-file key."""
 import math
 import subprocess
 import sys
@@ -12,58 +11,6 @@ import helixdyn
 from helixdyn.errors import CaseError, InputError
 
 SRC = Path(helixdyn.__file__).parent
-
-
-def _module_imports():
-    """Module-level imports between helixdyn modules: {module: {imported modules}} (function-level imports are
-    lazy loads of optional or heavy parts and cannot form a cycle at import time)."""
-    graph = {}
-    for path in SRC.rglob("*.py"):
-        rel = path.relative_to(SRC.parent).with_suffix("")
-        name = ".".join(rel.parts[:-1] if rel.name == "__init__" else rel.parts)
-        package = name if rel.name == "__init__" else name.rpartition(".")[0]
-        deps = set()
-        for node in ast.parse(path.read_text(encoding="utf-8")).body:
-            if isinstance(node, ast.ImportFrom):
-                if node.level:
-                    base = package.split(".")
-                    base = base[:len(base) - node.level + 1]
-                    target = ".".join(base + ([node.module] if node.module else []))
-                else:
-                    target = node.module or ""
-                if target.startswith("helixdyn"):
-                    deps.add(target)
-                    deps.update(f"{target}.{a.name}" for a in node.names)
-            elif isinstance(node, ast.Import):
-                deps.update(a.name for a in node.names if a.name.startswith("helixdyn"))
-        graph[name] = deps
-    return {m: {d for d in deps if d in graph and d != m} for m, deps in graph.items()}
-
-
-def test_no_import_cycles():
-    graph = _module_imports()
-    state, stack = {}, []
-
-    def visit(m):
-        state[m] = "open"
-        stack.append(m)
-        for d in graph[m]:
-            if state.get(d) == "open":
-                raise AssertionError("import cycle: " + " -> ".join(stack[stack.index(d):] + [d]))
-            if d not in state:
-                visit(d)
-        stack.pop()
-        state[m] = "done"
-
-    for m in graph:
-        if m not in state:
-            visit(m)
-
-
-def test_files_stay_short_or_say_why():
-    for path in SRC.rglob("*.py"):
-        lines = path.read_text(encoding="utf-8").splitlines()
-        assert len(lines) <= 420 or "long because" in "\n".join(lines[:15]), f"{path}: {len(lines)} lines"
 
 
 def test_import_is_light_and_sets_no_backend():

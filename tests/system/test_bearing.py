@@ -3,8 +3,8 @@ import math
 
 import numpy as np
 import pytest
-from conftest import two_shaft_model
 from scipy.special import beta
+from system_models import two_shaft_model
 
 from helixdyn.system import solve_modes, solve_static
 from helixdyn.system.bearing import RollingBearing

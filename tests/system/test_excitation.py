@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 import xarray as xr
-from conftest import two_shaft_model
+from system_models import two_shaft_model
 
 from helixdyn.errors import CaseError
 from helixdyn.system import solve_static

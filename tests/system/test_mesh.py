@@ -5,7 +5,7 @@ import math
 
 import numpy as np
 import pytest
-from conftest import paper_pair, two_shaft_model
+from system_models import paper_pair, two_shaft_model
 
 from helixdyn.system.elements import flank_normal, mesh_damping
 

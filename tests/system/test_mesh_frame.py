@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 import pytest
-from conftest import paper_pair
+from system_models import paper_pair
 from test_mesh import rigid_motion
 
 from helixdyn.contact.grid import contact_grid, positions

@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 import scipy.linalg as sla
-from conftest import paper_pair, two_shaft_model
+from system_models import paper_pair, two_shaft_model
 
 from helixdyn.system import SystemModel, damping_matrix, solve_modes
 

@@ -62,7 +62,7 @@ def check(path: Path) -> tuple[str, str]:
 
 def run(args) -> int:
     """Run ``helixdyn cache`` with parsed arguments; returns the exit code (verify: 1 if an entry is damaged)."""
-    from ..result_cache import cache_folder
+    from ..cache_entry import cache_folder
 
     folder = cache_folder(args.cache_dir)
     print(f"cache folder: {folder}")

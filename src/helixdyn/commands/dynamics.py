@@ -179,6 +179,7 @@ def run(args) -> int:
         if not args.no_figures:
             from ..dynamics.figures import figures
             names = write_figures(out, figures(ds))
+        from ..dynamics.summary import summary_rows
         out.write_text("summary.csv", csv_text(summary_rows(ds)))
     print(f"results written to {folder}/ (dynamics.nc, summary.csv" + (f", {', '.join(names)}" if names else "") + ")")
     return 0
@@ -192,36 +193,6 @@ def run_name(errors: str, solver: str, mesh_stiffness: str = "secant") -> str:
     """The run folder's name: what it holds (``dynamics-long-hb``, ``dynamics-short-newmark``,
     ``dynamics-long-hb-tangent``)."""
     return "-".join(["dynamics", errors or "given-ltca", solver] + (["tangent"] if mesh_stiffness == "tangent" else []))
-
-
-def summary_rows(ds) -> list[dict]:
-    """One row per torque: RMS and p-p DTE, dynamic factor, least mesh force, RMS mesh force, RMS y acceleration of
-    every bearing, each headline figure with its estimated numerical error (``... error`` columns, `accuracy`) and
-    the figures whose estimate exceeds 5 % (``flagged``)."""
-    import numpy as np
-
-    from ..dynamics.accuracy import flags
-    from ..dynamics.coarse import DYNAMIC_FIGURES
-    rows = []
-    bearing_nodes = [str(n) for n, r in zip(ds.node.values, ds.node_role.values) if str(r).startswith("bearing")]
-    marks = flags(ds, DYNAMIC_FIGURES)
-
-    def err(name, scale=1.0, **sel):
-        return float(ds[f"{name}_error"].sel(torque=t, **sel)) * scale if f"{name}_error" in ds else float("nan")
-
-    for k, t in enumerate(ds.torque.values):
-        d = ds.sel(torque=t)
-        row = {"torque [N m]": float(t), "RMS DTE [um]": float(d.dte_rms) * 1e6,
-               "RMS DTE error [um]": err("dte_rms", 1e6), "p-p DTE [um]": float(d.dte_peak_to_peak) * 1e6,
-               "dynamic factor": float(d.dynamic_factor), "dynamic factor error": err("dynamic_factor"),
-               "min W [N]": float(d.min_mesh_force), "min W error [N]": err("min_mesh_force"),
-               "RMS W [N]": float(d.mesh_force_rms), "RMS W error [N]": err("mesh_force_rms")}
-        for n in bearing_nodes:
-            row[f"RMS a_y {n} [m/s2]"] = float(d.acceleration_rms.sel(node=n, direction="y"))
-            row[f"RMS a_y {n} error [m/s2]"] = err("acceleration_rms", node=n, direction="y")
-        row["flagged (estimate > 5 %)"] = " ".join(sorted(name for name, f in marks.items() if np.any(f[k])))
-        rows.append(row)
-    return rows
 
 
 def print_report(ds) -> None:

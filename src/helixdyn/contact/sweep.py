@@ -15,12 +15,12 @@ from dataclasses import replace
 
 import numpy as np
 
-from ..case import load_case
 from ..gear.geometry import Gear, GearPair
 from ..gear.iso6336 import mean_mesh_stiffness_n_per_m, mesh_stiffness
 from .compliance import slice_compliance
 from .local import LocalContact
 from .ltca import run_ltca
+from .model import LtcaModel
 
 LINE_LOAD = 300e3  # N/m of face width, tangential at the reference circle
 
@@ -33,12 +33,9 @@ def sweep_pair(teeth_pinion, teeth_wheel, normal_module_mm, helix_angle_deg, fac
                     normal_module_mm * 1e-3, math.radians(20.0), math.radians(helix_angle_deg), b * 1e-3)
 
 
-def sweep_case(pair: GearPair, compliance="analytic", positions=16, points=64, **settings):
-    """The built-in case with `pair` and the sweep's LTCA settings (other `settings` override them)."""
-    base = load_case("yuan2018")
-    pair.validate()
-    return replace(base, pair=pair).with_settings(compliance=compliance, positions_per_mesh=positions,
-                                                  points_per_line=points, **settings)
+def sweep_model(compliance="analytic", positions=16, points=64, **settings) -> LtcaModel:
+    """The sweep's LTCA model (other `settings` override its defaults)."""
+    return LtcaModel(compliance=compliance, positions_per_mesh=positions, points_per_line=points, **settings)
 
 
 def output_torque(pair: GearPair, line_load=LINE_LOAD):
@@ -146,8 +143,8 @@ def iso_ratio_decomposition(teeth_pinion, teeth_wheel, normal_module_mm, laws=("
 
 def mean_transverse_stiffness(pair: GearPair, compliance="analytic", **settings):
     """Mean k_m cos²β_b [N/m] of the error-free pair over one mesh cycle at the sweep's line load."""
-    case = sweep_case(pair, compliance, **settings)
-    ds = run_ltca(case, torques=[output_torque(pair)], errors="none", check=False)
+    pair.validate()
+    ds = run_ltca(pair, None, [output_torque(pair)], sweep_model(compliance, **settings), check=False)
     return float(ds.mesh_stiffness_transverse.mean())
 
 

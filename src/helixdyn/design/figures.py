@@ -4,8 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .metrics import QUANTITIES
-from .result import pareto_front
+from .metrics import QUANTITIES, pareto_front
 
 
 def _plt():

@@ -105,5 +105,18 @@ def over_draws(values, statistic: str = "mean", quantile: float = 0.9):
     return values.mean(axis=0) if statistic == "mean" else np.quantile(values, quantile, axis=0)
 
 
-__all__ = ["QUANTITIES", "OBJECTIVES", "CONSTRAINTS", "DYNAMIC", "WINDOW_MODULES", "EDGE_BAND", "flank_loads",
+def pareto_front(first, second) -> np.ndarray:
+    """Indices of the points not dominated in (first, second), both minimised, ordered by `first`."""
+    first, second = np.asarray(first, float), np.asarray(second, float)
+    order = np.lexsort((second, first))
+    front, best = [], np.inf
+    for i in order:
+        if second[i] < best:
+            front.append(int(i))
+            best = second[i]
+    return np.array(front, dtype=int)
+
+
+__all__ = ["pareto_front", "QUANTITIES", "OBJECTIVES", "CONSTRAINTS", "DYNAMIC", "WINDOW_MODULES", "EDGE_BAND",
+           "flank_loads",
            "per_torque", "over_spectrum", "over_draws"]

@@ -10,18 +10,6 @@ from .metrics import QUANTITIES
 FIGURES = ("harris", "tradeoff", "sensitivity", "contact", "robust")
 
 
-def pareto_front(first, second) -> np.ndarray:
-    """Indices of the points not dominated in (first, second), both minimised, ordered by `first`."""
-    first, second = np.asarray(first, float), np.asarray(second, float)
-    order = np.lexsort((second, first))
-    front, best = [], np.inf
-    for i in order:
-        if second[i] < best:
-            front.append(int(i))
-            best = second[i]
-    return np.array(front, dtype=int)
-
-
 class DesignResult:
     """What `run_design` found: ``dataset`` (xarray, written as ``design.nc``) and the `DesignProblem`."""
 
@@ -206,4 +194,4 @@ class DesignResult:
         return getattr(figures, f"plot_{kind}")(self)
 
 
-__all__ = ["DesignResult", "pareto_front", "FIGURES"]
+__all__ = ["DesignResult", "FIGURES"]

@@ -13,7 +13,7 @@ written to 0.001 µm and 0.001 mm, as a machine's file would be. The coast flank
 form, the opposite helix slope (a helix angle error tilts both flanks the same way: material added on one is
 missing on the other) and the same tooth positions.
 
-`write_example(folder)` writes the files; the shipped ones in ``helixdyn/cases/measurements/`` are what it
+`write_example(folder, pair)` writes the files; the shipped ones in ``helixdyn/cases/measurements/`` are what it
 writes (a test keeps them so; ``helixdyn init --measurement`` writes the pinion's as a file to start from).
 """
 from __future__ import annotations
@@ -113,11 +113,10 @@ def _measured(pair, gear: str, errors: GearErrors, rng) -> Measurement:
     return m
 
 
-def write_example(folder, pair=None) -> dict:
-    """Write the example measurements (``yuan2018-pinion.toml``, ``yuan2018-wheel.toml`` and their CSV files)."""
-    from ..case import load_case
+def write_example(folder, pair) -> dict:
+    """Write the example measurements (``yuan2018-pinion.toml``, ``yuan2018-wheel.toml`` and their CSV files) of
+    `pair` (the built-in case's: ``load_case("yuan2018").pair``)."""
     from .writer import write_measurement
-    pair = pair if pair is not None else load_case("yuan2018").pair
     folder = Path(folder)
     return {gear: write_measurement(m, folder / f"yuan2018-{gear}.toml", COMMENTS)
             for gear, m in synthesise(pair).items()}

@@ -404,7 +404,7 @@ def dynamics_section(doc: Document, study) -> Section:
     if ds is None:
         s.failed("The dynamic response", study.reason("dynamics"), "failed-dynamics")
     else:
-        from ..commands.dynamics import summary_rows
+        from ..dynamics.summary import summary_rows
         a = ds.attrs
         s.paragraph(f"Errors {a['error_set']}, {a['speed_rpm']:g} r/min pinion speed (f_r1 = "
                     f"{a['shaft_frequency_pinion_Hz']:.4g} Hz, f_m = {a['mesh_frequency_Hz']:.5g} Hz), solver "

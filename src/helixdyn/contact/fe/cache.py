@@ -1,6 +1,6 @@
 """On-disk cache of FE flank-compliance tables (how to build them is passed in: `load_or_build`).
 
-* Folder: ``$HELIXDYN_CACHE`` if set, else ``~/.cache/helixdyn`` (`helixdyn.result_cache.cache_folder`);
+* Folder: ``$HELIXDYN_CACHE`` if set, else ``~/.cache/helixdyn`` (`helixdyn.cache_entry.cache_folder`);
   files ``fe-<hash16>.nc``.
 * Format: NetCDF4 (xarray + h5netcdf), inspectable with ``xarray.open_dataset`` / ``ncdump``; variables
   ``global_table``, ``fe_table``, ``local_table`` (offset × node_i × node_j, m/N), coordinates of the grid
@@ -21,9 +21,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ...cache_entry import DamagedEntry, check_bounds, code_fingerprint, read_entry, write_entry
+from ...cache_entry import DamagedEntry, cache_folder, check_bounds, code_fingerprint, read_entry, write_entry
 from ...gear.geometry import Gear, GearPair
-from ...result_cache import cache_folder
 from .flank import FlankGrid
 from .mesh import MeshResolution, resolution_named
 from .tables import TABLE_FORMAT, TABLE_VERSION, FlankTables, build_flank_tables, key_hash, table_key
