@@ -15,6 +15,7 @@ from helixdyn.gear.iso6336 import (
     gear_blank_factor,
     mean_mesh_stiffness_n_per_m,
     mesh_stiffness,
+    pair_mesh_stiffness,
     tooth_flexibility,
     virtual_teeth,
 )
@@ -143,3 +144,33 @@ def test_bad_input_names_field_value_and_range(kwargs, message):
 def test_mean_mesh_stiffness_rejects_non_positive_width():
     with pytest.raises(CaseError, match="face_width_mm: must be a finite number > 0"):
         mean_mesh_stiffness_n_per_m(14.0, 0.0)
+
+
+def _normal_stiffness_by_hand(z1, z2, mn_mm, alpha_n_deg, beta_deg, face_mm, eps_alpha):
+    """ISO 6336-1 method B written out here from the standard (x = 0, solid blanks, ISO 53 rack): c_γα b in the
+    transverse plane of action, then along the flank normal: F_n = F_bt / cos β_b and δ_n = δ_bt cos β_b, so
+    k_n = c_γα b / cos² β_b."""
+    beta, alpha = math.radians(beta_deg), math.radians(alpha_n_deg)
+    beta_b = math.atan(math.tan(beta) * math.cos(math.atan(math.tan(alpha) / math.cos(beta))))
+    zn1, zn2 = (z / (math.cos(beta_b) ** 2 * math.cos(beta)) for z in (z1, z2))
+    q = 0.04723 + 0.15551 / zn1 + 0.25791 / zn2
+    c_prime = 0.8 * (1 + 0.5 * (1.2 - 1.25)) * (1 - 0.02 * (20 - alpha_n_deg)) * math.cos(beta) / q
+    return c_prime * (0.75 * eps_alpha + 0.25) * face_mm * 1e6 / math.cos(beta_b) ** 2
+
+
+def test_normal_mesh_stiffness_end_to_end_against_the_hand_value():
+    """The system model's mean mesh stiffness of a case with ``stiffness = "iso6336"`` (z 23/57, β 15°) is the
+    hand value along the flank normal; the paper pair's typed value 1.02369e9 N/m (8.6224e8 / cos² 23.399°)."""
+    from helixdyn.case import load_case
+    from helixdyn.pipeline import system_model
+    case = load_case("example")
+    p = case.pair
+    assert (p.pinion.teeth, p.wheel.teeth, p.pinion.profile_shift, p.wheel.profile_shift) == (23, 57, 0.0, 0.0)
+    hand = _normal_stiffness_by_hand(23, 57, p.normal_module * 1e3, 20.0, 15.0, p.face_width * 1e3,
+                                     p.transverse_contact_ratio)
+    assert hand == pytest.approx(8.09843e8, rel=1e-5)
+    assert system_model(case).mesh.element.stiffness == pytest.approx(hand, rel=1e-9)
+    paper = load_case("yuan2018").pair
+    assert pair_mesh_stiffness(paper)["normal_N_per_m"] == pytest.approx(1.02369e9, rel=1e-5)
+    assert _normal_stiffness_by_hand(20, 20, 10.0, 20.0, 25.0, 60.0, paper.transverse_contact_ratio) == \
+        pytest.approx(1.02369e9, rel=1e-5)
