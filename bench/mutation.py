@@ -9,6 +9,8 @@ tests pass is a *survivor*: a slip the suite would let through. Run from the rep
     python bench/mutation.py --list
 
 It prints one line per mutation (caught / SURVIVED, seconds) and the survival rate, and exits 1 if any survived.
+An equivalent mutation (one that cannot change any result) does not belong in the list: "dynamic factor max W /
+mean W instead of max W / P" was one (the mean mesh force of a periodic state is the static force P).
 The file is restored in a ``finally`` even when the run is interrupted; the tree is checked clean first.
 """
 from __future__ import annotations
@@ -78,8 +80,9 @@ MUTATIONS = [
              "return (1.0 + 0.4 * (1.2 - dedendum_coefficient))", ("tests/unit/test_iso6336.py",)),
     Mutation("ISO c_γα 0.75 ε_α -> 0.7 ε_α", "gear/iso6336.py", "c_single * (0.75 * eps_alpha + 0.25)",
              "c_single * (0.7 * eps_alpha + 0.25)", ("tests/unit/test_iso6336.py",)),
-    Mutation("ISO c' without cos β", "gear/iso6336.py", "c_single = c_th * c_m * c_r * c_b * math.cos(math.radians(beta))",
-             "c_single = c_th * c_m * c_r * c_b", ("tests/unit/test_iso6336.py",)),
+    Mutation("ISO c' without cos β", "gear/iso6336.py",
+             "c_single = c_th * c_m * c_r * c_b * math.cos(math.radians(beta))", "c_single = c_th * c_m * c_r * c_b",
+             ("tests/unit/test_iso6336.py",)),
     # gear geometry
     Mutation("base radius with the normal pressure angle", "gear/geometry.py",
              "return self.reference_radius(gear) * math.cos(self.transverse_pressure_angle)",
@@ -101,9 +104,10 @@ MUTATIONS = [
     Mutation("mesh force with the pinion's base radius", "contact/ltca.py",
              "return torque / (pair.base_radius(pair.wheel) * math.cos(pair.base_helix_angle))",
              "return torque / (pair.base_radius(pair.pinion) * math.cos(pair.base_helix_angle))",
-             ("tests/integration/test_ltca.py",)),
+             ("tests/integration/test_ltca_unequal_pair.py", "tests/integration/test_ltca.py")),
     Mutation("LTCA summary LSTE p-p in mm labelled µm", "contact/ltca.py",
-             '"LSTE p-p [um]": float(np.ptp(d.lste.values)) * 1e6', '"LSTE p-p [um]": float(np.ptp(d.lste.values)) * 1e3',
+             '"LSTE p-p [um]": float(np.ptp(d.lste.values)) * 1e6',
+             '"LSTE p-p [um]": float(np.ptp(d.lste.values)) * 1e3',
              ("tests/structure/test_table_units.py",)),
     Mutation("LTCA summary k_m in N/mm labelled N/µm", "contact/ltca.py",
              '"k_m mean [N/um]": km.mean() * 1e-6', '"k_m mean [N/um]": km.mean() * 1e-3',
@@ -115,8 +119,8 @@ MUTATIONS = [
     Mutation("RMS without removing the mean", "dynamics/outputs.py",
              "return np.sqrt(np.mean((x - x.mean(axis=axis, keepdims=True)) ** 2, axis=axis))",
              "return np.sqrt(np.mean(x ** 2, axis=axis))", ("tests/dynamics/test_output_outputs.py",)),
-    Mutation("dynamic factor against the mean instead of the static force", "dynamics/outputs.py",
-             '"dynamic_factor": ((), w_max / p_static,', '"dynamic_factor": ((), w_max / float(np.mean(W)),',
+    Mutation("peak-to-peak DTE halved (an amplitude reported as p-p)", "dynamics/outputs.py",
+             '"dte_peak_to_peak": ((), float(np.ptp(delta)),', '"dte_peak_to_peak": ((), float(np.ptp(delta)) / 2,',
              ("tests/dynamics/test_output_outputs.py", "tests/dynamics/test_output_quasi_static.py")),
 ]
 

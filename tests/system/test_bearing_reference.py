@@ -32,3 +32,11 @@ def test_radial_load_follows_stribeck(kind, j_r):
     q_max = k * delta ** (1.5 if kind == "ball" else 10 / 9)
     assert f[0] / (z * q_max) == pytest.approx(j_r, rel=1e-3)
     assert abs(f[1]) < 1e-9 * f[0]
+
+
+def test_radial_clearance_is_taken_up_before_a_roller_carries():
+    """With a radial clearance r_L the roller deflects by δ − r_L: no load up to the clearance, then Palmgren's."""
+    clearance = 20e-6
+    one = RollingBearing("roller", 1, 0.05, PALMGREN_K, 0.0, clearance)
+    assert one.force([0.9 * clearance, 0, 0, 0, 0, 0])[0] == 0.0
+    assert one.force([clearance + 5e-6, 0, 0, 0, 0, 0])[0] == pytest.approx(1731.76, rel=2e-5)

@@ -216,7 +216,7 @@ def test_foundation_formulas_closed_forms():
     a, ratio, e, nu = 0.3, 0.4, 206e9, 0.3
     hand = math.cos(a) ** 2 / e * ((1 - nu**2) * 16.67 / math.pi * ratio**2 + 2 * (1 - nu - 2 * nu**2) / math.pi
                                    * ratio + 1.534 * (1 + math.tan(a) ** 2 / (2.4 * (1 + nu))))
-    assert weber_foundation(a, ratio, e, nu) == pytest.approx(hand, rel=1e-14)
+    assert weber_foundation(a, ratio, e, nu) == pytest.approx(hand, rel=1e-14, abs=0)
     theta, h = 0.15, 2.5
     x = [1 / theta**2, h**2, h / theta, 1 / theta, h, 1.0]
     ls, ms, ps, qs = (sum(c * v for c, v in zip(row, x)) for row in (
@@ -225,7 +225,7 @@ def test_foundation_formulas_closed_forms():
         (-50.952e-5, 185.50e-3, 0.0538e-4, 53.300e-3, 0.2895, 0.9236),
         (-6.2042e-5, 9.0889e-3, -4.0964e-4, 7.8297e-3, -0.1472, 0.6904)))
     hand = math.cos(a) ** 2 / e * (ls * ratio**2 + ms * ratio + ps * (1 + qs * math.tan(a) ** 2))
-    assert sainsot_foundation(a, ratio, theta, h, e) == pytest.approx(hand, rel=1e-12)
+    assert sainsot_foundation(a, ratio, theta, h, e) == pytest.approx(hand, rel=1e-12, abs=0)
     assert sainsot_foundation(a, ratio, theta, 3.0, e) > sainsot_foundation(a, ratio, theta, 2.0, e)
 
 

@@ -61,7 +61,7 @@ def test_slice_parts_equal_the_timoshenko_energy(z1, z2):
             model = slice_compliance(pair, gear, roll, nodes=96)
             reference = _timoshenko(pair, gear, roll)
             for part, value in reference.items():
-                assert float(model[part][0]) == pytest.approx(value, rel=2e-5), (z1, z2, gear.teeth, part, roll)
+                assert float(model[part][0]) == pytest.approx(value, rel=2e-5, abs=0), (z1, z2, gear.teeth, part, roll)
 
 
 def test_shear_to_axial_ratio_is_the_shear_coefficient_exactly():
@@ -75,4 +75,4 @@ def test_shear_to_axial_ratio_is_the_shear_coefficient_exactly():
     alpha = math.acos(rb / rc) - float(pair.transverse_tooth_half_angle(gear, rc))
     parts = slice_compliance(pair, gear, roll)
     ratio = float(parts["shear"][0] / parts["axial"][0])
-    assert ratio == pytest.approx(SHEAR_COEFFICIENT * 2 / (1 - nu) / math.tan(alpha) ** 2, rel=1e-9)
+    assert ratio == pytest.approx(SHEAR_COEFFICIENT * 2 / (1 - nu) / math.tan(alpha) ** 2, rel=1e-9, abs=0)

@@ -173,10 +173,65 @@ def run_dynamics(case, speed_rpm=None, torques=None, errors=None, solver="hb", h
     """
     import xarray as xr
 
-    from ..case import load_case
+    from .linearisation import check_mesh_stiffness, keep_secant_damping, tangent_inputs
     from .outputs import response_outputs
-    from .solution import ParametricInstabilityWarning
 
+    case, key, speed_rpm, torques = _checked_inputs(case, solver, on_unstable, speed_rpm, torques, harmonics,
+                                                    samples_per_mesh, steps_per_mesh)
+    start = _time.perf_counter()
+    _check_given_ltca(ltca, errors)
+    secant_k = None
+    if check_mesh_stiffness(mesh_stiffness) == "tangent":
+        ltca, secant_k = tangent_inputs(case, torques, errors, ltca, ltca_settings)
+    if ltca is None:
+        errors = case.errors(errors) if not hasattr(errors, "pinion") else errors  # validated before any work
+    # the model at every torque first (LTCA given, reused from the cache or computed), then the solvers
+    ops = [operating_point(case, torque, ltca, speed_rpm=speed_rpm, harmonics=harmonics, errors=errors, cache=cache,
+                           ltca_settings=ltca_settings) for torque in torques]
+    z1, mesh_periods, ltca_info = _ltca_info(case, ltca, ops, errors, torques)
+    samples, response_h = _record_length(key, harmonics, ops, samples_per_mesh, mesh_periods)
+    solve = dict(steps_per_mesh=int(steps_per_mesh), alpha=alpha, stability=stability, tolerance=tolerance,
+                 max_periods=max_periods)
+    per_torque, info = [], []
+    for i, (torque, op) in enumerate(zip(torques, ops)):
+        if secant_k:  # tangent mesh: the secant model's c_m
+            keep_secant_damping(op, secant_k[float(torque)])
+        resp = _solve_point(op["system"], key, torque, speed_rpm, on_unstable, harmonics=response_h[i],
+                            samples=samples, **solve)
+        out = response_outputs(resp, op["model"], torque, rolling_stiffness=op["rolling_stiffness"],
+                               static_bearing_forces=op["static"].bearing_forces if op["static"] else None,
+                               excitation_period=op["system"].period_time)
+        per_torque.append(_with_static_dte(out, torque, speed_rpm))
+        info.append({"resp": resp, "op": op, "series": op["system"].mesh})
+        if progress is not None:
+            progress(i + 1, len(torques))
+
+    ds = xr.concat(per_torque, dim="torque", data_vars="all", coords="minimal", compat="override",
+                   combine_attrs="override")
+    ds = ds.assign_coords(torque=("torque", np.asarray(torques, float),
+                                  {"units": "N m", "long_name": "output torque on the driven wheel"}))
+    _add_run_info(ds, info, key)
+    ds.attrs.update(_run_attrs(case, ltca, info[0]["op"], key, speed_rpm, z1, mesh_periods, ltca_info))
+    ds.attrs.update(ltca_seconds=sum(op["point"].ltca_seconds for op in ops), run_seconds=_time.perf_counter() - start)
+    if key == "harmonic_balance":
+        ds.attrs["samples_per_mesh"] = int(samples_per_mesh)
+    else:
+        ds.attrs.update(steps_per_mesh=int(steps_per_mesh), newmark_alpha=float(alpha))
+    ds.attrs["mesh_stiffness_model"] = mesh_stiffness
+    if error_estimate:  # two coarse solutions, the solver's resolution halved with the LTCA's (`accuracy`)
+        from .coarse import add_dynamics_errors
+        half = None if harmonics is None else max(int(harmonics) // 2, 1)
+        add_dynamics_errors(ds, ops, lambda system: _solve(
+            system, key, harmonics=half, samples=None, steps_per_mesh=max(int(steps_per_mesh) // 2, 4), alpha=alpha,
+            stability=False, tolerance=tolerance, max_periods=max_periods), case, errors, harmonics=half,
+            cache=cache, ltca_settings=ltca_settings, coarse_ltca=coarse_ltca, tangent=secant_k is not None)
+        ds.attrs["run_seconds"] = _time.perf_counter() - start
+    return ds
+
+
+def _checked_inputs(case, solver, on_unstable, speed_rpm, torques, harmonics, samples_per_mesh, steps_per_mesh):
+    """The case (loaded by name), the solver's key, the speed and the torques, each checked (`CaseError`)."""
+    from ..case import load_case
     if isinstance(case, str):
         case = load_case(case)
     key = SOLVERS.get(str(solver).lower())
@@ -200,134 +255,114 @@ def run_dynamics(case, speed_rpm=None, torques=None, errors=None, solver="hb", h
     for name, value in (("samples_per_mesh", samples_per_mesh), ("steps_per_mesh", steps_per_mesh)):
         if int(value) != value or value < 8:
             raise CaseError(name, f"must be an integer >= 8, got {value!r}")
+    return case, key, speed_rpm, torques
 
-    start = _time.perf_counter()
+
+def _check_given_ltca(ltca, errors) -> None:
+    """A given LTCA and an error set must agree."""
     if ltca is not None and errors is not None:
         name = errors if isinstance(errors, str) else getattr(errors, "name", None)
         given = ltca.attrs.get("error_set")
         if given is not None and name is not None and name != given:
             raise CaseError("errors", f"'{name}' contradicts the error set '{given}' of the given LTCA")
-    secant_k = None
-    from .linearisation import check_mesh_stiffness, keep_secant_damping, tangent_inputs
-    if check_mesh_stiffness(mesh_stiffness) == "tangent":
-        ltca, secant_k = tangent_inputs(case, torques, errors, ltca, ltca_settings)
-    if ltca is None:
-        errors = case.errors(errors) if not hasattr(errors, "pinion") else errors  # validated before any work
-    # the model at every torque first (LTCA given, reused from the cache or computed), then the solvers
-    ops = [operating_point(case, torque, ltca, speed_rpm=speed_rpm, harmonics=harmonics, errors=errors, cache=cache,
-                           ltca_settings=ltca_settings) for torque in torques]
-    ltca_seconds = sum(op["point"].ltca_seconds for op in ops)
+
+
+def _ltca_info(case, ltca, ops, errors, torques):
+    """(z1, mesh periods of the excitation cycle, the LTCA's attributes for the Dataset)."""
     z1 = int(case.pair.pinion.teeth)
-    table = max(op["excitation"].pinion_angle.size for op in ops)
     if ltca is not None:
         mesh_periods = int(ltca.attrs.get("mesh_periods", 1))
         z1 = int(ltca.attrs.get("pinion_teeth", z1))
-        ltca_info = {"error_set": str(ltca.attrs.get("error_set", "")),
-                     "ltca_compliance": str(ltca.attrs.get("compliance", "")),
-                     "ltca_positions_per_mesh": int(ltca.attrs.get("positions_per_mesh", 0))}
+        info = {"error_set": str(ltca.attrs.get("error_set", "")),
+                "ltca_compliance": str(ltca.attrs.get("compliance", "")),
+                "ltca_positions_per_mesh": int(ltca.attrs.get("positions_per_mesh", 0))}
     else:
         ex = ops[0]["excitation"]
         cycle = ex.pinion_angle.size * (ex.pinion_angle[1] - ex.pinion_angle[0])
         mesh_periods = int(round(cycle * z1 / (2 * math.pi)))
         lmodel = ops[0]["point"].ltca_model
-        ltca_info = {"error_set": errors.name, "ltca_compliance": lmodel.compliance,
-                     "ltca_positions_per_mesh": int(lmodel.positions_per_mesh)}
+        info = {"error_set": errors.name, "ltca_compliance": lmodel.compliance,
+                "ltca_positions_per_mesh": int(lmodel.positions_per_mesh)}
     how = [op["point"].ltca for op in ops]
-    ltca_info["ltca"] = how[0] if len(set(how)) == 1 else "; ".join(f"{t:g} N m: {h}" for t, h in zip(torques, how))
-    ltca_info["ltca_detail"] = "; ".join(dict.fromkeys(op["point"].ltca_detail for op in ops))
-    # one record length for every torque (so they share the time axis), enough for every harmonic kept
+    info["ltca"] = how[0] if len(set(how)) == 1 else "; ".join(f"{t:g} N m: {h}" for t, h in zip(torques, how))
+    info["ltca_detail"] = "; ".join(dict.fromkeys(op["point"].ltca_detail for op in ops))
+    return z1, mesh_periods, info
+
+
+def _record_length(key, harmonics, ops, samples_per_mesh, mesh_periods):
+    """One record length for every torque (so they share the time axis), enough for every harmonic kept, and
+    the harmonics of each torque's response (Newmark resolves every harmonic of the series; H is the HB's)."""
+    table = max(op["excitation"].pinion_angle.size for op in ops)
     h_max = int(harmonics) if harmonics is not None else (table - 1) // 2
-    response_h = [harmonics] * len(ops)  # Newmark resolves every harmonic of the series; H is the HB's
+    response_h = [harmonics] * len(ops)
     if key == "harmonic_balance" and harmonics is None:
         response_h = [op["system"].mesh.response_harmonics() for op in ops]
         h_max = max([h_max] + response_h)
     samples = max(int(samples_per_mesh) * mesh_periods, 2 * h_max + 2)
-    samples = -(-samples // table) * table  # every LTCA position is a sample (the mesh force is read from the table)
+    return -(-samples // table) * table, response_h  # every LTCA position is a sample (the force is read there)
 
-    per_torque, info = [], []
-    for i, (torque, op) in enumerate(zip(torques, ops)):
-        system = op["system"]
-        if secant_k:  # tangent mesh: the secant model's c_m
-            keep_secant_damping(op, secant_k[float(torque)])
-        with warnings.catch_warnings(record=True) as caught:  # re-issued below once, with the operating point
-            warnings.simplefilter("always")
-            try:
-                resp = _solve(system, key, harmonics=response_h[i], samples=samples, steps_per_mesh=int(steps_per_mesh),
-                              alpha=alpha, stability=stability, tolerance=tolerance, max_periods=max_periods)
-            except ConvergenceError as exc:
-                raise ConvergenceError(f"{key} at {torque:g} N m, {speed_rpm:g} r/min did not converge: {exc}") from exc
-        for w in caught:
-            text = str(w.message)
-            if not (issubclass(w.category, ParametricInstabilityWarning) or "did not reach a periodic state" in text
-                    or "teeth would separate" in text):
-                warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
-        conv = resp.convergence or {}
-        if conv.get("converged") is False:
-            change = conv.get("last_change") or float("nan")
-            raise ConvergenceError(f"newmark at {torque:g} N m, {speed_rpm:g} r/min did not reach a periodic state: "
-                                   f"period-to-period change {change:.3g} > tolerance {tolerance:g} after "
-                                   f"{conv.get('periods_to_converge', max_periods)} periods (little damping or a "
-                                   "near-unstable point; raise max_periods or use the harmonic balance)")
-        stab = resp.stability or {}
-        if stab and not stab.get("stable", True):
-            msg = (f"parametrically unstable at {torque:g} N m, {speed_rpm:g} r/min: largest Floquet multiplier "
-                   f"|mu| = {stab.get('floquet_max_abs', float('nan')):.4f} > 1 (the mesh-stiffness variation "
-                   "pumps energy into a mode faster than damping removes it; change the speed or add damping)")
-            if on_unstable == "error":
-                raise InstabilityError(msg)
-            warnings.warn(msg, RuntimeWarning, stacklevel=2)
-        period_s = system.period_time
-        out = response_outputs(resp, op["model"], torque, rolling_stiffness=op["rolling_stiffness"],
-                               static_bearing_forces=op["static"].bearing_forces if op["static"] else None,
-                               excitation_period=period_s)
-        k, e = out["mesh_stiffness"].values, out["mesh_error"].values
-        out["static_dte"] = (("time",), float(out.static_mesh_force) / k + e, {
-            "units": "m", "direction": out.dte.attrs["direction"],
-            "long_name": "quasi-static DTE P/k_m(θ) + e_m(θ): the static mesh deflection at the same angle "
-                         "(equals the LTCA's LSTE, Eqs. 4-6)"})
-        if float(out.min_mesh_force) < 0:
-            warnings.warn(f"{torque:g} N m, {speed_rpm:g} r/min: the mesh force falls to "
-                          f"{float(out.min_mesh_force):.4g} N < 0 — the teeth would separate, which the linear "
-                          "model does not follow (results beyond that point are not physical)",
-                          RuntimeWarning, stacklevel=2)
-        per_torque.append(out)
-        info.append({"resp": resp, "op": op, "series": system.mesh})
-        if progress is not None:
-            progress(i + 1, len(torques))
 
-    ds = xr.concat(per_torque, dim="torque", data_vars="all", coords="minimal", compat="override",
-                   combine_attrs="override")
-    ds = ds.assign_coords(torque=("torque", np.asarray(torques, float),
-                                  {"units": "N m", "long_name": "output torque on the driven wheel"}))
-    _add_run_info(ds, info, key)
-    first = info[0]
-    ds.attrs.update({
+def _solve_point(system, key, torque, speed_rpm, on_unstable, **solve):
+    """The response at one operating point; what did not converge raises, an unstable point raises or warns."""
+    from .solution import ParametricInstabilityWarning
+    with warnings.catch_warnings(record=True) as caught:  # re-issued below once, with the operating point
+        warnings.simplefilter("always")
+        try:
+            resp = _solve(system, key, **solve)
+        except ConvergenceError as exc:
+            raise ConvergenceError(f"{key} at {torque:g} N m, {speed_rpm:g} r/min did not converge: {exc}") from exc
+    for w in caught:
+        text = str(w.message)
+        if not (issubclass(w.category, ParametricInstabilityWarning) or "did not reach a periodic state" in text
+                or "teeth would separate" in text):
+            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
+    conv = resp.convergence or {}
+    if conv.get("converged") is False:
+        change = conv.get("last_change") or float("nan")
+        raise ConvergenceError(f"newmark at {torque:g} N m, {speed_rpm:g} r/min did not reach a periodic state: "
+                               f"period-to-period change {change:.3g} > tolerance {solve['tolerance']:g} after "
+                               f"{conv.get('periods_to_converge', solve['max_periods'])} periods (little damping or "
+                               "a near-unstable point; raise max_periods or use the harmonic balance)")
+    stab = resp.stability or {}
+    if stab and not stab.get("stable", True):
+        msg = (f"parametrically unstable at {torque:g} N m, {speed_rpm:g} r/min: largest Floquet multiplier "
+               f"|mu| = {stab.get('floquet_max_abs', float('nan')):.4f} > 1 (the mesh-stiffness variation "
+               "pumps energy into a mode faster than damping removes it; change the speed or add damping)")
+        if on_unstable == "error":
+            raise InstabilityError(msg)
+        warnings.warn(msg, RuntimeWarning, stacklevel=3)
+    return resp
+
+
+def _with_static_dte(out, torque, speed_rpm):
+    """One torque's outputs with the quasi-static DTE, warning where the linear mesh force falls below zero."""
+    k, e = out["mesh_stiffness"].values, out["mesh_error"].values
+    out["static_dte"] = (("time",), float(out.static_mesh_force) / k + e, {
+        "units": "m", "direction": out.dte.attrs["direction"],
+        "long_name": "quasi-static DTE P/k_m(θ) + e_m(θ): the static mesh deflection at the same angle "
+                     "(equals the LTCA's LSTE, Eqs. 4-6)"})
+    if float(out.min_mesh_force) < 0:
+        warnings.warn(f"{torque:g} N m, {speed_rpm:g} r/min: the mesh force falls to "
+                      f"{float(out.min_mesh_force):.4g} N < 0 — the teeth would separate, which the linear "
+                      "model does not follow (results beyond that point are not physical)",
+                      RuntimeWarning, stacklevel=3)
+    return out
+
+
+def _run_attrs(case, ltca, op, key, speed_rpm, z1, mesh_periods, ltca_info) -> dict:
+    """The Dataset's attributes: case, speed, solver, the LTCA's, the excitation and the model choices."""
+    return {
         "title": "helixdyn dynamic response (paper section 3, Figs 14-17)",
         "case": case.name, "speed_rpm": speed_rpm, "solver": key, **ltca_info,
         "excitation_mesh_periods": mesh_periods, "pinion_teeth": z1,
         "wheel_teeth": int(ltca.attrs.get("wheel_teeth", case.pair.wheel.teeth)) if ltca is not None
         else int(case.pair.wheel.teeth),
-        "excitation_period_s": first["op"]["system"].period_time,
+        "excitation_period_s": op["system"].period_time,
         "dte_definition": "mesh deflection delta = V^T q along the contact normal, relative to the rigid "
                           "kinematics; quasi-statically delta = P/k_m + e_m = the LTCA's LSTE",
-        "ltca_seconds": ltca_seconds, "run_seconds": _time.perf_counter() - start,
         "software": "helixdyn", "citation": getattr(case, "citation", ""),
-        **{k: (v if not isinstance(v, list) else np.asarray(v, float)) for k, v in first["op"]["choices"].items()},
-    })
-    if key == "harmonic_balance":
-        ds.attrs["samples_per_mesh"] = int(samples_per_mesh)
-    else:
-        ds.attrs.update(steps_per_mesh=int(steps_per_mesh), newmark_alpha=float(alpha))
-    ds.attrs["mesh_stiffness_model"] = mesh_stiffness
-    if error_estimate:  # two coarse solutions, the solver's resolution halved with the LTCA's (`accuracy`)
-        from .coarse import add_dynamics_errors
-        half = None if harmonics is None else max(int(harmonics) // 2, 1)
-        add_dynamics_errors(ds, ops, lambda system: _solve(
-            system, key, harmonics=half, samples=None, steps_per_mesh=max(int(steps_per_mesh) // 2, 4), alpha=alpha,
-            stability=False, tolerance=tolerance, max_periods=max_periods), case, errors, harmonics=half,
-            cache=cache, ltca_settings=ltca_settings, coarse_ltca=coarse_ltca, tangent=secant_k is not None)
-        ds.attrs["run_seconds"] = _time.perf_counter() - start
-    return ds
+        **{k: (v if not isinstance(v, list) else np.asarray(v, float)) for k, v in op["choices"].items()},
+    }
 
 
 def _system_settings(case):
@@ -337,11 +372,7 @@ def _system_settings(case):
 
 
 def _number(v):
-    if isinstance(v, (bool, np.bool_)):
-        return float(v)
-    if isinstance(v, (int, float, np.integer, np.floating)):
-        return float(v)
-    return None
+    return float(v) if isinstance(v, (bool, np.bool_, int, float, np.integer, np.floating)) else None
 
 
 def _add_run_info(ds, info, solver):
