@@ -175,6 +175,37 @@ def _case_path(field: str):
 
 def _build(raw, pair, mesh_stiffness, gear_body="elastic") -> SystemModel:
     settings = system_settings(raw)
+    top, mat, mesh, power, gears = _tables(raw, pair)
+    if top["model"] != "shafts":  # a lumped gear pair on rigid supports (`system.lumped`)
+        return _lumped(top, settings, pair, mesh_stiffness, mesh, gears)
+    _check_shafts_model(top, power, mesh, pair)
+    rotation = 1 if mesh["pinion_rotation"] == "ccw" else -1
+    flank = 1 if mesh["loaded_flank"] == "drive" else -1
+    s_geo = rotation * flank  # the loaded flank's line of action is the drive line of the opposite rotation
+    model, owner, (sp_name, sw_name) = _shafts(top, mat, gears, pair, rotation, mesh["line_of_centres_angle"])
+    inertia = {key: _gear_blank(model, pair, gear, gears[key], f"system.gears.{key}", gear_body)
+               for key, gear in (("pinion", pair.pinion), ("wheel", pair.wheel))}
+    bearings_raw = _table(top["bearings"], "system.bearings")
+    if not bearings_raw:
+        raise CaseError("system.bearings", "needs at least one bearing per shaft")
+    for name, r in bearings_raw.items():
+        _bearing(model, name, r, f"system.bearings.{name}")
+    _power(model, power, owner, sp_name, sw_name)
+    with renamed({"stiffness": "system.mesh.stiffness_N_per_m"}):
+        model.add_gear_mesh(pair, gears["pinion"]["node"], gears["wheel"]["node"], stiffness=mesh_stiffness,
+                            rotation=s_geo, damping_ratio=mesh["damping_ratio"],
+                            pinion_polar_inertia=inertia["pinion"], wheel_polar_inertia=inertia["wheel"])
+    model.settings = settings
+    model.description.update(  # provenance for outputs (kept for compatibility; the analyses read `settings`)
+        pinion_teeth=pair.pinion.teeth, wheel_teeth=pair.wheel.teeth, torque=settings.torque, speed=settings.speed,
+        modes=settings.modes, mesh_stiffness_source=settings.mesh_stiffness, pinion_rotation=settings.pinion_rotation,
+        loaded_flank=settings.loaded_flank, damping=parse_table(top["damping"], "system.damping", DAMPING),
+        description=settings.description)
+    return model
+
+
+def _tables(raw, pair):
+    """The ``[system]`` table's parts, each checked: (top, material, mesh, power, {pinion, wheel: gear})."""
     top = parse_table(_table(raw, "system"), "system", SYSTEM)
     mat = parse_table(top["material"], "system.material", MATERIAL) if top["material"] is not None else {
         "youngs_modulus": pair.pinion.material.youngs_modulus, "poisson_ratio": pair.pinion.material.poisson_ratio,
@@ -189,9 +220,11 @@ def _build(raw, pair, mesh_stiffness, gear_body="elastic") -> SystemModel:
         if key not in gears_raw:
             raise CaseError(f"system.gears.{key}", "is required (node and blank of the gear)")
         gears[key] = parse_table(_table(gears_raw[key], f"system.gears.{key}"), f"system.gears.{key}", GEAR_BLANK)
+    return top, mat, mesh, power, gears
 
-    if top["model"] != "shafts":  # a lumped gear pair on rigid supports (`system.lumped`)
-        return _lumped(top, settings, pair, mesh_stiffness, mesh, gears)
+
+def _check_shafts_model(top, power, mesh, pair) -> None:
+    """What the shaft model needs, and the mesh table agreeing with the gear geometry."""
     for key, where in (("shafts", top), ("bearings", top), ("input_node", power), ("output_node", power)):
         if where[key] is None:
             table = "system" if where is top else "system.power"
@@ -203,12 +236,11 @@ def _build(raw, pair, mesh_stiffness, gear_body="elastic") -> SystemModel:
                         f"centre distance is {a * 1e3:.4f} mm (set pair.centre_distance_mm to change it)")
     if mesh["hand"] is not None and pair.helix_angle > 0 and mesh["hand"] != pair.pinion.hand:
         raise CaseError("system.mesh.hand", f"'{mesh['hand']}' contradicts [pinion].hand = '{pair.pinion.hand}'")
-    rotation = 1 if mesh["pinion_rotation"] == "ccw" else -1
-    flank = 1 if mesh["loaded_flank"] == "drive" else -1
-    s_geo = rotation * flank  # the loaded flank's line of action is the drive line of the opposite rotation
-    phi = mesh["line_of_centres_angle"]
 
-    # shafts: which one carries the pinion
+
+def _shafts(top, mat, gears, pair, rotation, phi):
+    """A `SystemModel` with the two shafts (the pinion's on the z axis, the wheel's at the operating centre
+    distance in the direction `phi`, each spinning with its gear), the node owners and (pinion's, wheel's)."""
     shafts_raw = _table(top["shafts"], "system.shafts")
     parsed = {name: _shaft(_table(r, f"system.shafts.{name}"), f"system.shafts.{name}", top["max_element_length"])
               for name, r in shafts_raw.items()}
@@ -225,10 +257,10 @@ def _build(raw, pair, mesh_stiffness, gear_body="elastic") -> SystemModel:
     sp_name, sw_name = owner[gears["pinion"]["node"]], owner[gears["wheel"]["node"]]
     if sp_name == sw_name:
         raise CaseError("system.gears.wheel.node", f"pinion and wheel are both on shaft '{sp_name}'")
+    a = pair.operating_centre_distance
     ratio = pair.base_radius(pair.pinion) / pair.base_radius(pair.wheel)
     centres = {sp_name: (0.0, 0.0), sw_name: (a * math.cos(phi), a * math.sin(phi))}
     speed = {sp_name: float(rotation), sw_name: -float(rotation) * ratio}
-
     model = SystemModel()
     for name in (sp_name, sw_name):
         s, rows, pos, emax = parsed[name]
@@ -241,38 +273,33 @@ def _build(raw, pair, mesh_stiffness, gear_body="elastic") -> SystemModel:
         raise CaseError(f"system.shafts.{sw_name}.axial_offset_mm",
                         f"the gears' mid-planes must coincide: pinion at z = {zp * 1e3:.3f} mm, wheel at "
                         f"z = {zw * 1e3:.3f} mm")
+    return model, owner, (sp_name, sw_name)
 
-    # gear blanks: rigid disks, or an elastic body between the gear node and its rim node
-    inertia = {}
-    for key, gear in (("pinion", pair.pinion), ("wheel", pair.wheel)):
-        g, path = gears[key], f"system.gears.{key}"
-        given = g["blank"] == "given"
-        for k in ("mass_kg", "polar_inertia_kg_m2", "diametral_inertia_kg_m2"):
-            if given and g[k] is None:
-                raise CaseError(f"{path}.{k}", "is required when blank = 'given'")
-            if not given and g[k] is not None:
-                raise CaseError(f"{path}.{k}", "is only used with blank = 'given'")
-        with renamed({"node": f"{path}.node"}):
-            if gear_body == "elastic":
-                before = len(model.disks)
-                model.add_gear_body(g["node"], pair, gear)
-                if given:  # the given totals, split as the geometry splits them
-                    _scale_disks(model.disks[before:], g)
-                inertia[key] = sum(d.polar_inertia for d, _ in model.disks[before:])
-            elif given:
-                model.add_disk(g["node"], g["mass_kg"], g["diametral_inertia_kg_m2"], g["polar_inertia_kg_m2"])
-                inertia[key] = g["polar_inertia_kg_m2"]
-            else:
-                inertia[key] = model.add_gear_blank(g["node"], pair, gear).polar_inertia
 
-    # bearings
-    bearings_raw = _table(top["bearings"], "system.bearings")
-    if not bearings_raw:
-        raise CaseError("system.bearings", "needs at least one bearing per shaft")
-    for name, r in bearings_raw.items():
-        _bearing(model, name, r, f"system.bearings.{name}")
+def _gear_blank(model, pair, gear, g, path, gear_body) -> float:
+    """Add a gear's blank (rigid disk, or an elastic body between the gear node and its rim node); its polar
+    inertia [kg m²]."""
+    given = g["blank"] == "given"
+    for k in ("mass_kg", "polar_inertia_kg_m2", "diametral_inertia_kg_m2"):
+        if given and g[k] is None:
+            raise CaseError(f"{path}.{k}", "is required when blank = 'given'")
+        if not given and g[k] is not None:
+            raise CaseError(f"{path}.{k}", "is only used with blank = 'given'")
+    with renamed({"node": f"{path}.node"}):
+        if gear_body == "elastic":
+            before = len(model.disks)
+            model.add_gear_body(g["node"], pair, gear)
+            if given:  # the given totals, split as the geometry splits them
+                _scale_disks(model.disks[before:], g)
+            return sum(d.polar_inertia for d, _ in model.disks[before:])
+        if given:
+            model.add_disk(g["node"], g["mass_kg"], g["diametral_inertia_kg_m2"], g["polar_inertia_kg_m2"])
+            return g["polar_inertia_kg_m2"]
+        return model.add_gear_blank(g["node"], pair, gear).polar_inertia
 
-    # power flow
+
+def _power(model, power, owner, sp_name, sw_name) -> None:
+    """The power flow: input and output nodes, the torsional boundary, motor and load inertias and couplings."""
     for key, shaft in (("input_node", sp_name), ("output_node", sw_name)):
         nd = choose(f"system.power.{key}", power[key], owner, "node")
         if owner[nd] != shaft:
@@ -299,19 +326,6 @@ def _build(raw, pair, mesh_stiffness, gear_body="elastic") -> SystemModel:
                 model.add_inertia(node, power[inertia_key])
             if held:
                 model.fix(node, ["θz"])
-
-    # mesh
-    with renamed({"stiffness": "system.mesh.stiffness_N_per_m"}):
-        model.add_gear_mesh(pair, gears["pinion"]["node"], gears["wheel"]["node"], stiffness=mesh_stiffness,
-                            rotation=s_geo, damping_ratio=mesh["damping_ratio"],
-                            pinion_polar_inertia=inertia["pinion"], wheel_polar_inertia=inertia["wheel"])
-    model.settings = settings
-    model.description.update(  # provenance for outputs (kept for compatibility; the analyses read `settings`)
-        pinion_teeth=pair.pinion.teeth, wheel_teeth=pair.wheel.teeth, torque=settings.torque, speed=settings.speed,
-        modes=settings.modes, mesh_stiffness_source=settings.mesh_stiffness, pinion_rotation=settings.pinion_rotation,
-        loaded_flank=settings.loaded_flank, damping=parse_table(top["damping"], "system.damping", DAMPING),
-        description=settings.description)
-    return model
 
 
 def _scale_disks(disks, given):
