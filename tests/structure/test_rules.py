@@ -50,7 +50,6 @@ ALLOWED_LONG = {
     "helixdyn.dynamics.newmark:integrate_newmark": "Newmark/HHT-α loop, split on the speed branch (#25)",
     "helixdyn.contact.solver:solve_contact": "the contact Newton loop, compiled and split on the speed branch (#25)",
     "helixdyn.dynamics.harmonic_balance:solve_harmonic_balance": "split on the speed branch (#25)",
-    "helixdyn.dynamics.harmonic_balance:mesh_receptances": "split on the speed branch (#25)",
     "helixdyn.dynamics.sweep:_assemble": "the sweep's Dataset, split with run_sweep on the speed branch (#25)",
     "helixdyn.commands.tolerance:run": "the tolerance command, split on the own-gear branch (#22)",
     "helixdyn.commands.dynamics:run": "the dynamics command, split on the own-gear branch (#22)",
