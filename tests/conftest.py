@@ -6,6 +6,7 @@ import pytest
 
 from helixdyn.case import load_case
 from helixdyn.contact.ltca import run_ltca
+from helixdyn.dynamics.run import operating_point
 
 #: short-term torque list of the paper (Figs. 5-7) and the long-term list (Figs. 11-13, 15)
 SHORT_TORQUES = (100, 300, 500, 1000, 1500, 2000, 2500)
@@ -38,3 +39,20 @@ def ltca_long(case):
 def ltca_none(case):
     """Error-free flanks, case defaults, one mesh cycle."""
     return run_ltca(case, torques=(100, 1500, 2500), errors="none")
+
+
+#: the sweep tests' operating torques [N m]
+LIGHT, HEAVY = 300.0, 2500.0
+
+
+@pytest.fixture(scope="session")
+def ops(case, ltca_short):
+    """`operating_point` at 300 and 2500 N m from the session's short-term LTCA (reference speed 3000 r/min)."""
+    return {t: operating_point(case, t, ltca_short, speed_rpm=3000.0) for t in (LIGHT, HEAVY)}
+
+
+@pytest.fixture(scope="session")
+def ltca_table(case):
+    """Short-term LTCA over the nonlinear force-approach torques for operating torques 100, 300, 2500 N m."""
+    from helixdyn.dynamics.nonlinear import table_torques
+    return run_ltca(case, torques=table_torques([100.0, 300.0, 2500.0]), errors="short")

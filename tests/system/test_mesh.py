@@ -12,6 +12,12 @@ from helixdyn.system.elements import flank_normal, mesh_damping
 CASES = list(itertools.product([0.0, 0.3, -2.0], [1, -1], [1, -1]))  # φ, s, h
 
 
+@pytest.fixture
+def pair():
+    """The paper's pair without the case's bores (here, not the session's `pair` of the built-in case)."""
+    return paper_pair()
+
+
 def rigid_motion(model, translation, rotation, point):
     """Displacement of every node for a small rigid motion of the whole pair about ``point``."""
     q = np.zeros(model.n_dof)
