@@ -66,19 +66,27 @@ def test_analytic_mean_stiffness_matches_fe_over_the_sweep():
         assert max(per_pair) / min(per_pair) <= 1.06
 
 
-@pytest.fixture(scope="module")
-def iso_ratios():
-    """analytic / ISO c_γα·b over the ISO grid (84 error-free LTCAs, ~10 s)."""
-    return {(z, m, b): mean_transverse_stiffness(sweep_pair(*z, m, b)) / iso_stiffness(sweep_pair(*z, m, b))
-            for z in ISO_GRID["teeth"] for m in ISO_GRID["normal_module"] for b in ISO_GRID["helix_angle"]}
+#: the default run's subset of `ISO_GRID` (12 of its 84 pairs): the smallest and the largest tooth pairs (z1 = z2
+#: and z1 ≠ z2), the smallest and the largest module and three helix angles; the whole grid runs with -m slow
+FAST_GRID = {"helix_angle": (0.0, 20.0, 35.0), "teeth": ((20, 20), (30, 60)), "normal_module": (3.0, 10.0)}
+
+
+@pytest.fixture(scope="module", params=[pytest.param(FAST_GRID, id="subset"),
+                                        pytest.param(ISO_GRID, id="grid", marks=pytest.mark.slow)])
+def iso_ratios(request):
+    """(grid, analytic / ISO c_γα·b over it): one error-free LTCA per pair (~3 s each on a loaded 2-core machine)."""
+    grid = request.param
+    return grid, {(z, m, b): mean_transverse_stiffness(sweep_pair(*z, m, b)) / iso_stiffness(sweep_pair(*z, m, b))
+                  for z in grid["teeth"] for m in grid["normal_module"] for b in grid["helix_angle"]}
 
 
 def test_ratio_to_iso_does_not_depend_on_the_helix_angle(iso_ratios):
     """max/min over β = 0–35° ≤ 1.03 for every tooth pair (20/20 … 30/60) and module (3, 5, 10 mm), with the gear
     body (measured 1.006–1.023). (Before the normal-section slices: 1.45–1.52.)"""
-    for z in ISO_GRID["teeth"]:
-        for m in ISO_GRID["normal_module"]:
-            r = [iso_ratios[(z, m, b)] for b in ISO_GRID["helix_angle"]]
+    grid, ratios = iso_ratios
+    for z in grid["teeth"]:
+        for m in grid["normal_module"]:
+            r = [ratios[(z, m, b)] for b in grid["helix_angle"]]
             assert max(r) / min(r) <= 1.03, (z, m, r)
 
 
@@ -87,8 +95,9 @@ def test_ratio_to_iso_within_10_percent_over_helix_angle_and_module_per_tooth_pa
     (measured 1.06–1.07: the module part is the local law's size effect). Across tooth numbers it does not, and is
     not meant to: ISO's tooth-number trend is a fit (docs/gear-body.md); the gear body's coupling of neighbouring
     teeth, which the whole-gear FE confirms, grows with z."""
-    for z in ISO_GRID["teeth"]:
-        r = [iso_ratios[(z, m, b)] for m in ISO_GRID["normal_module"] for b in ISO_GRID["helix_angle"]]
+    grid, ratios = iso_ratios
+    for z in grid["teeth"]:
+        r = [ratios[(z, m, b)] for m in grid["normal_module"] for b in grid["helix_angle"]]
         print(z, f"max/min {max(r) / min(r):.3f}")
         assert max(r) / min(r) <= 1.10, (z, r)
 
@@ -133,12 +142,13 @@ def test_ratio_to_iso_level(iso_ratios):
     test_tooth_on_body.py),
     the module trend is the local law's size effect. Asserted: inside [0.80, 1.05], and 30/60 below 20/20 at every
     module and helix angle."""
-    values = np.array(list(iso_ratios.values()))
+    grid, ratios = iso_ratios
+    values = np.array(list(ratios.values()))
     print(f"analytic / ISO: {values.min():.3f} .. {values.max():.3f}")
     assert np.all((values >= 0.80) & (values <= 1.05))
-    for m in ISO_GRID["normal_module"]:
-        for b in ISO_GRID["helix_angle"]:
-            assert iso_ratios[((30, 60), m, b)] < iso_ratios[((20, 20), m, b)]
+    for m in grid["normal_module"]:
+        for b in grid["helix_angle"]:
+            assert ratios[((30, 60), m, b)] < ratios[((20, 20), m, b)]
 
 
 @pytest.mark.parametrize("teeth", [(20, 20), (20, 40), (30, 60), (50, 50)])
