@@ -1,12 +1,16 @@
-"""Shared fixtures: the built-in paper case and LTCA runs reused by several tests (computed once per session).
+"""The one conftest of the test suite: the built-in paper case and LTCA runs reused by several tests (computed once
+per session), the sweep's operating points, the report's studies, the tolerance model and the measurement files.
+(One file, because conftest.py files in two folders collide when both folders are named on one command line.)
 
 Coarse settings are used where a property does not need resolution; each fixture states its settings.
 """
 import pytest
 
 from helixdyn.case import load_case
+from helixdyn.cli import main
 from helixdyn.contact.ltca import run_ltca
 from helixdyn.dynamics.run import operating_point
+from helixdyn.tolerance import ToleranceModel
 
 #: short-term torque list of the paper (Figs. 5-7) and the long-term list (Figs. 11-13, 15)
 SHORT_TORQUES = (100, 300, 500, 1000, 1500, 2000, 2500)
@@ -56,3 +60,77 @@ def ltca_table(case):
     """Short-term LTCA over the nonlinear force-approach torques for operating torques 100, 300, 2500 N m."""
     from helixdyn.dynamics.nonlinear import table_torques
     return run_ltca(case, torques=table_torques([100.0, 300.0, 2500.0]), errors="short")
+
+
+# ---- the report tests: ``helixdyn study`` once per case ----------------------------------------------------
+#: a reduced yuan2018 study: both error sets at the paper's two dynamic torques, coarse LTCA and sweep grids
+QUICK_YUAN = ["--torque", "300", "2500", "--positions", "8", "--sweep-speed", "1000:10000:250"]
+#: the textbook spur rotor (no error sets, given mesh stiffness, no speed in the case)
+QUICK_TEXTBOOK = ["--torque", "100", "200", "--positions", "8", "--speed-rpm", "3000", "--dynamics-torque", "200",
+                  "--sweep-speed", "500:6000:250"]
+
+
+@pytest.fixture(scope="session")
+def yuan_report(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("study-yuan2018")
+    assert main(["study", "yuan2018", "--out", str(folder), *QUICK_YUAN]) == 0
+    return folder / "study" / "report.html"
+
+
+@pytest.fixture(scope="session")
+def textbook_report(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("study-textbook")
+    assert main(["study", "textbook_spur_rotor", "--out", str(folder), *QUICK_TEXTBOOK]) == 0
+    return folder / "study" / "report.html"
+
+
+# ---- the tolerance-study tests ------------------------------------------------------------------------------
+@pytest.fixture(scope="session")
+def tol(pair):
+    """Both gears of yuan2018 at ISO 1328-1:1995 grade 6, every deviation but misalignment drawn."""
+    return ToleranceModel.from_grades(pair, 6)
+
+
+# ---- the measurement tests: small measurement files with the shipped example's header ----------------------
+HEADER = """[measurement]
+format = "helixdyn-measurement 1"
+name = "test gear"
+{measurement}
+[gear]
+teeth = 20
+normal_module_mm = 10.0
+normal_pressure_angle_deg = 20.0
+helix_angle_deg = 25.0
+hand = "right"
+face_width_mm = 60.0
+tip_diameter_mm = 240.675583792498
+active_profile_start_diameter_mm = 208.2796384741
+{gear}
+[files]
+{files}
+"""
+
+
+@pytest.fixture
+def write_measurement_files(tmp_path):
+    """write(files={kind: csv text}, measurement="extra lines", gear="extra lines") -> header path."""
+    def write(files, measurement="", gear="", name="m"):
+        lines = []
+        for kind, text in files.items():
+            (tmp_path / f"{name}-{kind}.csv").write_text(text)
+            lines.append(f'{kind} = "{name}-{kind}.csv"')
+        path = tmp_path / f"{name}.toml"
+        path.write_text(HEADER.format(measurement=measurement, gear=gear, files="\n".join(lines)))
+        return path
+    return write
+
+
+@pytest.fixture(scope="session")
+def measured_case():
+    return load_case("yuan2018_measured")
+
+
+@pytest.fixture(scope="session")
+def both(measured_case):
+    """LTCA of the measured set and of its shapes at 300 and 2500 N m (case grid, 20 mesh periods)."""
+    return {name: run_ltca(measured_case, torques=[300, 2500], errors=name) for name in ("measured", "shapes")}
