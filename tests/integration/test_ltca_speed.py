@@ -59,7 +59,7 @@ def test_workers_setting_is_validated(monkeypatch):
 def test_phase_reuse_gives_the_fresh_flexibility(hunting):
     """With identical teeth (analytic compliance) λ and the local law repeat every mesh period: the reused ones
     equal those built at the position itself to round-off."""
-    pair, s = hunting.pair, hunting.ltca
+    pair, s = hunting.pair, hunting.ltca.model
     grid = contact_grid(pair, positions(pair, s.positions_per_mesh, 4), s.points_per_line)
     eps = separation(pair, grid, hunting.errors("iso6"))
     comp = make_compliance(pair, "analytic")
