@@ -5,11 +5,17 @@ import math
 
 import numpy as np
 import pytest
-from conftest import paper_pair, two_shaft_model
+from system_models import paper_pair, two_shaft_model
 
 from helixdyn.system.elements import flank_normal, mesh_damping
 
 CASES = list(itertools.product([0.0, 0.3, -2.0], [1, -1], [1, -1]))  # φ, s, h
+
+
+@pytest.fixture
+def pair():
+    """The paper's pair without the case's bores (here, not the session's `pair` of the built-in case)."""
+    return paper_pair()
 
 
 def rigid_motion(model, translation, rotation, point):

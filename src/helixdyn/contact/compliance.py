@@ -1,6 +1,6 @@
 """Global tooth compliance: the flexibility matrix λ of paper Eq. 1 (normal direction, m/N).
 
-Interface (shared with the FE tables of `fe_compliance`): a *flank compliance* of one gear answers
+Interface (shared with the FE tables of `fe.compliance`): a *flank compliance* of one gear answers
 ``influence(tooth_offset, roll_i, face_i, roll_j, face_j)`` — the normal displacement of that gear's flank at
 point i per unit normal force at point j, global deformation only (bending, shear, axial compression,
 fillet/rim), local contact flattening excluded. The pair's flexibility is the sum over both gears

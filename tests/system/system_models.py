@@ -1,7 +1,6 @@
-"""Shared builders for the system-model tests: small two-shaft gear systems built through the public API."""
+"""Builders for the system-model tests (importable by name from any test folder: ``from system_models import
+...``): small two-shaft gear systems built through the public API."""
 import math
-
-import pytest
 
 from helixdyn.gear.geometry import Gear, GearPair
 from helixdyn.system import SystemModel
@@ -37,8 +36,3 @@ def two_shaft_model(pair=None, *, phi=0.3, rotation=1, hand=1, k_mesh=1e9, beari
                damping_ratio=0.05, pinion_polar_inertia=0.11, wheel_polar_inertia=0.11,
                pinion_teeth=pair.pinion.teeth, wheel_teeth=pair.wheel.teeth)
     return m
-
-
-@pytest.fixture
-def pair():
-    return paper_pair()
