@@ -33,8 +33,6 @@ FIGURE_MODULES = ("helixdyn.plots", "helixdyn.figures")
 
 #: import edges (importer, imported) still allowed to close a cycle or to go up a layer: reason and issue
 ALLOWED_IMPORTS = {
-    ("helixdyn.contact.compliance", "helixdyn.contact.body_terms"):
-        "the elastic gear body's terms and the slice compliance call each other lazily (#24, gear body)",
     ("helixdyn.contact.ltca", "helixdyn.deflection.coupled_ltca"):
         "run_ltca(case) runs the coupled LTCA when the case asks: the case-level dispatch sits in the contact layer "
         "(#23 follow-up: a case-level run_ltca above contact/ and deflection/)",

@@ -233,9 +233,9 @@ def test_root_thickness_is_the_fillet_junction_on_the_root_circle(pair):
     """θ_f is the half angle where the generated fillets meet the root circle (the ISO 53 rack leaves a bottom land
     of (π/2 − 2 h_fP tan α_n − 2 ρ_fP (1 − sin α_n)/cos α_n) m_n ≈ 0.129 m_n on the rolling line, an angle
     of that over the reference radius, so θ_f is just below π/z_n)."""
-    from helixdyn.contact.compliance import _tooth_outline
+    from helixdyn.gear.tooth import tooth_outline
     vp, vg = virtual_spur_pair(pair, pair.pinion)
-    _, _, theta_f = _tooth_outline(vp, vg)
+    _, _, theta_f = tooth_outline(vp, vg)
     an = vp.normal_pressure_angle
     land = (math.pi / 2 - 2 * 1.25 * math.tan(an) - 2 * 0.38 * (1 - math.sin(an)) / math.cos(an)) * vp.normal_module
     expected = math.pi / vg.teeth - 0.5 * land / vp.reference_radius(vg)

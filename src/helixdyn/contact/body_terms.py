@@ -31,6 +31,7 @@ import numpy as np
 from ..gear.blank import blank_layers
 from ..gear.body import BodyKernel
 from ..gear.geometry import Gear, GearPair
+from ..gear.tooth import tooth_outline
 
 #: κ of the own tooth's near field L(0) = ln(r_f/(κ S_f)) (module docstring); fitted once to the whole-gear FE
 BODY_NEAR_FIELD = math.exp(1.72)
@@ -66,14 +67,13 @@ class BodyTerms:
     """The body part of `gear`'s flank influence (see module docstring); ``influence`` as `FlankCompliance`."""
 
     def __init__(self, pair: GearPair, gear: Gear, role: str, near_field: float = BODY_NEAR_FIELD):
-        from .compliance import _tooth_outline  # the tooth outline lives with the slices
         self.kernel = body_kernel(pair, gear)
         self.teeth = gear.teeth
         self.sign = 1.0 if role == "pinion" else -1.0
         rb, rf = pair.base_radius(gear), pair.root_radius(gear)
         self.base_radius = rb
         self.base_half_angle = float(pair.transverse_tooth_half_angle(gear, rb))
-        root_chord = 2 * rf * _tooth_outline(pair, gear)[2]
+        root_chord = 2 * rf * tooth_outline(pair, gear)[2]
         self.near_field_log = math.log(rf / (near_field * root_chord))
         self.scale = math.cos(pair.base_helix_angle) ** 2 / pair.face_width
         self.axial_scale = math.sin(pair.base_helix_angle) ** 2 / pair.face_width

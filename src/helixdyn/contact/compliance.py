@@ -65,7 +65,7 @@ from typing import Protocol
 import numpy as np
 
 from ..gear.geometry import Gear, GearPair
-from ..gear.tooth import tooth_profile
+from ..gear.tooth import tooth_outline
 
 # Sainsot et al. (2004) Table 1: rows L*, M*, P*, Q*; columns A..F of X = A/θf² + B h² + C h/θf + D/θf + E h + F
 _SAINSOT = np.array([
@@ -158,23 +158,6 @@ def virtual_spur_pair(pair: GearPair, gear: Gear):
     return vp, (vp.pinion if gear is pair.pinion else vp.wheel)
 
 
-def _tooth_outline(pair: GearPair, gear: Gear, samples: int = 1200):
-    """Half tooth (centre line along x) from the fillet's junction with the root circle up to the tip:
-    (x, half thickness y, fillet angle θ_f). The real rack-generated fillet (`gear.tooth.tooth_profile`); for an
-    undercut tooth, which that profile does not model, the flank is continued radially below the base circle and
-    θ_f is the half angle at the base circle."""
-    try:
-        prof = tooth_profile(pair, gear, samples)
-        r, a = prof.radius, prof.half_angle
-    except ValueError:
-        rb, rf = pair.base_radius(gear), pair.root_radius(gear)
-        r = np.linspace(min(rf, rb), pair.tip_radius(gear), samples)
-        a = np.asarray(pair.transverse_tooth_half_angle(gear, np.maximum(r, rb)), float)
-    x, y = r * np.cos(a), r * np.sin(a)
-    keep = np.concatenate([[True], np.diff(x) > 0])
-    return x[keep], y[keep], float(a[0])
-
-
 def sainsot_foundation(load_angle, ratio, fillet_angle: float, rim_ratio: float, modulus: float):
     """Fillet-foundation compliance of a tooth on a rim [m²/N per unit length] (Sainsot, Velex & Duverger 2004).
 
@@ -223,7 +206,7 @@ def slice_compliance(pair: GearPair, gear: Gear, roll, rim_radius: float | None 
     psi_c = vp.transverse_tooth_half_angle(vg, rc)
     load_angle = np.arccos(rb / rc) - psi_c  # between the force and the normal to the tooth centre line
     xc, hc = rc * np.cos(psi_c), rc * np.sin(psi_c)
-    xs, ys, theta_f = _tooth_outline(vp, vg)
+    xs, ys, theta_f = tooth_outline(vp, vg)
     # Gauss–Legendre nodes along the centre line from the root circle (fillet junction) to the load point
     t, w = np.polynomial.legendre.leggauss(nodes)
     t, w = 0.5 * (t + 1.0), 0.5 * w

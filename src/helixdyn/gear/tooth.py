@@ -163,6 +163,23 @@ def tooth_profile(pair: GearPair, gear: Gear, samples: int = 1200) -> ToothProfi
     return ToothProfile(gear.teeth, rb, rf, rform, ra, r_all, a_all, fr, fa)
 
 
+def tooth_outline(pair: GearPair, gear: Gear, samples: int = 1200):
+    """Half tooth (centre line along x) from the fillet's junction with the root circle up to the tip:
+    (x, half thickness y, fillet angle θ_f). The real rack-generated fillet (`tooth_profile`); for an
+    undercut tooth, which that profile does not model, the flank is continued radially below the base circle and
+    θ_f is the half angle at the base circle."""
+    try:
+        prof = tooth_profile(pair, gear, samples)
+        r, a = prof.radius, prof.half_angle
+    except ValueError:
+        rb, rf = pair.base_radius(gear), pair.root_radius(gear)
+        r = np.linspace(min(rf, rb), pair.tip_radius(gear), samples)
+        a = np.asarray(pair.transverse_tooth_half_angle(gear, np.maximum(r, rb)), float)
+    x, y = r * np.cos(a), r * np.sin(a)
+    keep = np.concatenate([[True], np.diff(x) > 0])
+    return x[keep], y[keep], float(a[0])
+
+
 def roll_to_radius(base_radius: float, roll):
     """Radius √(r_b² + ρ²) [m] of roll distance ρ [m]."""
     return np.sqrt(base_radius**2 + np.asarray(roll) ** 2)
