@@ -17,7 +17,7 @@ def test_ltca_coupled_writes_the_coupling(tmp_path):
     rc = cli.main(["ltca", "--system-deflection", "--torque", "500", "2500", "--positions", "8", "--points", "12",
                    "--out", str(tmp_path)])
     assert rc == 0
-    out = tmp_path / "ltca-short-analytic-coupled"
+    out = tmp_path / "yuan2018" / "ltca-short-analytic-coupled"
     names = {p.name for p in out.iterdir()}
     assert {"ltca.nc", "contact_pattern.png", "contact_pattern_uncoupled.png", "face_load.png",
             "summary.csv", "run.json"} <= names
@@ -41,7 +41,7 @@ def test_ltca_coupled_writes_the_coupling(tmp_path):
 def test_no_system_deflection_is_the_default_run_of_the_paper_case(tmp_path):
     rc = cli.main(["ltca", "--no-system-deflection", "--torque", "500", "--positions", "8", "--points", "12",
                    "--no-figures", "--out", str(tmp_path)])
-    assert rc == 0 and (tmp_path / "ltca-short-analytic" / "ltca.nc").exists()
+    assert rc == 0 and (tmp_path / "yuan2018" / "ltca-short-analytic" / "ltca.nc").exists()
 
 
 def test_coupling_a_case_without_system_is_a_one_line_error(tmp_path):

@@ -27,7 +27,7 @@ def helixdyn(*args):
 def default_run(tmp_path_factory):
     out = tmp_path_factory.mktemp("dyn") / "res"
     res = helixdyn("dynamics", "--out", str(out))
-    return res, out / "dynamics-long-hb"
+    return res, out / "yuan2018" / "dynamics-long-hb"
 
 
 def test_default_run_prints_tables_and_writes_everything(default_run):
@@ -69,7 +69,7 @@ def test_short_errors_newmark_no_figures(tmp_path):
     res = helixdyn("dynamics", "--errors", "short", "--speed-rpm", "3000", "--torque", "1500", "--solver",
                    "newmark", "--no-figures", "--out", str(out))
     assert res.returncode == 0, res.stderr
-    out = out / "dynamics-short-newmark"
+    out = out / "yuan2018" / "dynamics-short-newmark"
     assert not list(out.glob("*.png"))
     with xr.open_dataset(out / "dynamics.nc", engine="h5netcdf") as ds:
         assert ds.attrs["solver"] == "newmark" and ds.attrs["error_set"] == "short"
@@ -85,11 +85,11 @@ def test_given_ltca_is_reused_at_its_own_torques_only(tmp_path):
     res = helixdyn("ltca", "--errors", "short", "--torque", "300", "1500", "--positions", "8", "--points", "12",
                    "--no-figures", "--out", str(lt))
     assert res.returncode == 0, res.stderr
-    ltca_nc = lt / "ltca-short-analytic" / "ltca.nc"
+    ltca_nc = lt / "yuan2018" / "ltca-short-analytic" / "ltca.nc"
     out = tmp_path / "dyn"
     res = helixdyn("dynamics", "--ltca", str(ltca_nc), "--torque", "1500", "--no-figures", "--out", str(out))
     assert res.returncode == 0, res.stderr
-    out = out / "dynamics-short-hb"  # the error set of the given LTCA
+    out = out / "yuan2018" / "dynamics-short-hb-given-ltca"  # the error set of the given LTCA
     with xr.open_dataset(out / "dynamics.nc", engine="h5netcdf") as ds, \
             xr.open_dataset(ltca_nc, engine="h5netcdf") as ltca:
         assert ds.attrs["error_set"] == "short" and ds.attrs["ltca_positions_per_mesh"] == 8

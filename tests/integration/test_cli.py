@@ -24,7 +24,7 @@ def test_ltca_writes_dataset_figures_and_marker(tmp_path):
     out = tmp_path / "res"
     rc = cli.main(["ltca", "--torque", "300", "1500", "--positions", "8", "--points", "12", "--out", str(out)])
     assert rc == 0
-    out = out / "ltca-short-analytic"
+    out = out / "yuan2018" / "ltca-short-analytic"
     names = {p.name for p in out.iterdir()}
     assert {"ltca.nc", "tvms.png", "lste.png", "lcme.png", "contact_pattern.png", "summary.csv",
             "run.json"} <= names

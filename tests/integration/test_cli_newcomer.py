@@ -62,8 +62,8 @@ def test_bad_out_system_commands(tmp_path, command):
 def test_run_folders_name_command_errors_compliance(tmp_path):
     for errors in ("none", "short"):
         assert run("ltca", *FAST, "--errors", errors, "--no-figures", "--out", str(tmp_path)).returncode == 0
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["ltca-none-analytic", "ltca-short-analytic"]
-    info = json.loads((tmp_path / "ltca-short-analytic" / "run.json").read_text())
+    assert sorted(p.name for p in (tmp_path / "yuan2018").iterdir()) == ["ltca-none-analytic", "ltca-short-analytic"]
+    info = json.loads((tmp_path / "yuan2018" / "ltca-short-analytic" / "run.json").read_text())
     from helixdyn.contact.model import LtcaModel
     assert set(LtcaModel().attrs()) <= set(info["model"])  # every model choice
     assert info["model"]["positions_per_mesh"] == 4 and info["model"]["points_per_line"] == 8
@@ -73,7 +73,7 @@ def test_run_folders_name_command_errors_compliance(tmp_path):
 
 def test_no_stale_figures_after_no_figures_run(tmp_path):
     assert run("ltca", *FAST, "--out", str(tmp_path)).returncode == 0
-    folder = tmp_path / "ltca-short-analytic"
+    folder = tmp_path / "yuan2018" / "ltca-short-analytic"
     assert (folder / "tvms.png").is_file()
     (folder / "my_notes.txt").write_text("mine")  # a file helixdyn did not write is kept
     assert run("ltca", *FAST, "--no-figures", "--out", str(tmp_path)).returncode == 0
@@ -85,8 +85,8 @@ def test_no_stale_figures_after_no_figures_run(tmp_path):
 def test_static_then_modes_keep_their_own_run_json(tmp_path):
     assert run("static", TEXTBOOK, "--torque", "150", "--out", str(tmp_path)).returncode == 0
     assert run("modes", TEXTBOOK, "--modes", "4", "--no-figures", "--out", str(tmp_path)).returncode == 0
-    static = json.loads((tmp_path / "static" / "run.json").read_text())
-    modes = json.loads((tmp_path / "modes" / "run.json").read_text())
+    static = json.loads((tmp_path / "yuan2018" / "static" / "run.json").read_text())
+    modes = json.loads((tmp_path / "yuan2018" / "modes" / "run.json").read_text())
     assert static["files"] == ["static.nc"] and static["torque_Nm"] == 150.0
     assert modes["files"] == ["modes.nc"] and modes["modes"] == 4
     assert modes["mesh_stiffness_source"] == "given" and modes["mesh_stiffness_N_per_m"] == 4e8
@@ -95,7 +95,7 @@ def test_static_then_modes_keep_their_own_run_json(tmp_path):
 def test_two_concurrent_runs_into_one_folder_do_not_both_succeed(tmp_path):
     slow = subprocess.Popen([HELIXDYN, "ltca", "--positions", "64", "--torque", "500", "1500", "--no-figures",
                              "--out", str(tmp_path)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    lock = tmp_path / "ltca-short-analytic" / ".helixdyn.lock"
+    lock = tmp_path / "yuan2018" / "ltca-short-analytic" / ".helixdyn.lock"
     deadline = time.time() + 120
     while not lock.exists() and slow.poll() is None and time.time() < deadline:
         time.sleep(0.05)
@@ -104,13 +104,13 @@ def test_two_concurrent_runs_into_one_folder_do_not_both_succeed(tmp_path):
     first_out, first_err = slow.communicate(timeout=300)
     assert slow.returncode == 0, first_err
     one_line_error(second, "--out", "being written by another helixdyn run", f"pid {slow.pid}")
-    info = json.loads((tmp_path / "ltca-short-analytic" / "run.json").read_text())
+    info = json.loads((tmp_path / "yuan2018" / "ltca-short-analytic" / "run.json").read_text())
     assert info["model"]["positions_per_mesh"] == 64  # the first run's result, complete
     assert not lock.exists()
 
 
 def test_stale_lock_of_a_dead_run_is_taken_over(tmp_path):
-    folder = tmp_path / "ltca-short-analytic"
+    folder = tmp_path / "yuan2018" / "ltca-short-analytic"
     folder.mkdir()
     dead = subprocess.Popen([sys.executable, "-c", "pass"])
     dead.wait()

@@ -49,7 +49,7 @@ def test_ltca_dynamics_sweep_study_into_one_out_keep_each_others_files(tmp_path)
     out = str(tmp_path)
     res = run("ltca", *LTCA_FAST, "--out", out)
     assert res.returncode == 0, res.stderr
-    ltca_nc = tmp_path / "ltca-short-analytic" / "ltca.nc"
+    ltca_nc = tmp_path / "yuan2018" / "ltca-short-analytic" / "ltca.nc"
     res = run("dynamics", "--ltca", str(ltca_nc), "--torque", "500", "--no-figures", "--out", out)
     assert res.returncode == 0, res.stderr
     res = run("sweep", "--speed-rpm", "5900:6300:200", "--torque", "2500", "--workers", "1", "--no-figures",
@@ -59,24 +59,26 @@ def test_ltca_dynamics_sweep_study_into_one_out_keep_each_others_files(tmp_path)
               "2500", "--sweep-speed", "1000:10000:1000", "--out", out)
     assert res.returncode == 0, res.stderr
     folders = {"ltca-short-analytic": ("ltca", {"ltca.nc", "summary.csv"}),
-               "dynamics-short-hb": ("dynamics", {"dynamics.nc", "summary.csv"}),
+               "dynamics-short-hb-given-ltca": ("dynamics", {"dynamics.nc", "summary.csv"}),
                "sweep-short-linear": ("sweep", {"sweep.nc"}),
                "study": ("study", {"report.html"})}
-    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(folders)
+    case = tmp_path / "yuan2018"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["yuan2018"]
+    assert sorted(p.name for p in case.iterdir()) == sorted(folders)
     for name, (command, files) in folders.items():
-        info = json.loads((tmp_path / name / "run.json").read_text())
+        info = json.loads((case / name / "run.json").read_text())
         assert info["command"] == command and info["command_line"][:2] == ["helixdyn", command]
         assert files <= set(info["files"]), (name, info["files"])
-        present = {p.name for p in (tmp_path / name).iterdir()}
+        present = {p.name for p in (case / name).iterdir()}
         assert set(info["files"]) | {"run.json"} == present, (name, present)  # every file it listed survived
     # the model choices are recorded: what the dataset says, also for the resolved defaults
-    dyn = json.loads((tmp_path / "dynamics-short-hb" / "run.json").read_text())
+    dyn = json.loads((case / "dynamics-short-hb-given-ltca" / "run.json").read_text())
     assert dyn["ltca_file"] == str(ltca_nc) and dyn["solver"] == "harmonic_balance" and dyn["speed_rpm"] == 5000.0
     assert dyn["torques_Nm"] == [500.0] and dyn["model"]["ltca_positions_per_mesh"] == 4
-    sweep = json.loads((tmp_path / "sweep-short-linear" / "run.json").read_text())
+    sweep = json.loads((tmp_path / "yuan2018" / "sweep-short-linear" / "run.json").read_text())
     assert sweep["speed_rpm"] == {"start": 5900.0, "stop": 6300.0, "count": 3} and sweep["torques_Nm"] == [2500.0]
     assert sweep["mesh"] == "linear" and sweep["model"]["mesh_model"] == "linear"
-    study = json.loads((tmp_path / "study" / "run.json").read_text())
+    study = json.loads((tmp_path / "yuan2018" / "study" / "run.json").read_text())
     assert study["options"]["error_sets"] == ["short"] and study["options"]["positions_per_mesh"] == 8
     assert study["options"]["sweep_speeds"] == [1000.0, 10000.0, 1000.0] and study["failed_parts"] == []
 
@@ -100,3 +102,36 @@ def test_torque_messages_are_those_of_ltca(tmp_path, capsys):
     assert "'abc'" in message(["sweep", "--torque", "abc"], "--torque")
     assert "finite" in message(["dynamics", "--torque", "300", "inf"], "--torque")
     assert not out.exists()
+
+
+def test_two_cases_and_two_variants_into_one_out_keep_four_complete_run_folders(tmp_path):
+    """`--out DIR` is DIR/<case>/<run name>: two cases, each with its default and a ``--cycle mesh`` run, keep four
+    folders, each complete (run.json lists what is there, the case and its file recorded); a case file of the same
+    name from another file is refused (exit 2, one line naming --out) unless --force."""
+    out = str(tmp_path / "res")
+    fast = ("--positions", "4", "--points", "8", "--torque", "300", "--no-figures")
+    for case in ("yuan2018", "example"):
+        for variant in ((), ("--cycle", "mesh")):
+            extra = ("--no-system-deflection",) if case == "example" else ()
+            res = run("ltca", case, *fast, *extra, *variant, "--out", out)
+            assert res.returncode == 0, res.stderr
+    folders = sorted(str(p.relative_to(tmp_path / "res")) for p in (tmp_path / "res").glob("*/*"))
+    assert folders == ["example/ltca-grade6-analytic", "example/ltca-grade6-analytic-cycle-mesh",
+                       "yuan2018/ltca-short-analytic", "yuan2018/ltca-short-analytic-cycle-mesh"]
+    for folder in folders:
+        info = json.loads((tmp_path / "res" / folder / "run.json").read_text())
+        assert info["case"] == folder.split("/")[0] and info["case_file"] == f"builtin:{info['case']}"
+        assert {p.name for p in (tmp_path / "res" / folder).iterdir()} == set(info["files"]) | {"run.json"}
+        assert "ltca.nc" in info["files"]
+    from importlib import resources
+    copy = tmp_path / "copy.toml"  # another file, the same [case] name: its results would replace the built-in's
+    copy.write_text(resources.files("helixdyn.cases").joinpath("yuan2018.toml").read_text(encoding="utf-8"))
+    before = (tmp_path / "res" / "yuan2018" / "ltca-short-analytic" / "run.json").read_text()
+    res = run("ltca", str(copy), *fast, "--out", out)
+    lines = res.stderr.strip().splitlines()
+    assert res.returncode == 2 and len(lines) == 1 and "--out" in lines[0] and "--force" in lines[0], res.stderr
+    assert (tmp_path / "res" / "yuan2018" / "ltca-short-analytic" / "run.json").read_text() == before
+    res = run("ltca", str(copy), *fast, "--force", "--out", out)
+    assert res.returncode == 0, res.stderr
+    info = json.loads((tmp_path / "res" / "yuan2018" / "ltca-short-analytic" / "run.json").read_text())
+    assert info["case_file"] == str(copy.resolve())

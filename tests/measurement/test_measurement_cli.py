@@ -113,7 +113,7 @@ def test_the_installed_command_exits_2_with_one_line(tmp_path):
 def test_ltca_of_a_measured_case_records_how_the_flanks_were_made(tmp_path):
     assert main(["ltca", "yuan2018_measured", "--torque", "500", "--positions", "8", "--points", "12",
                  "--no-figures", "--out", str(tmp_path)]) == 0
-    info = json.loads((tmp_path / "ltca-measured-analytic" / "run.json").read_text())
+    info = json.loads((tmp_path / "yuan2018_measured" / "ltca-measured-analytic" / "run.json").read_text())
     notes = info["measured_gears"]["measured"]
     assert "profile measured on 4 of 20 teeth" in notes["pinion"] and "mean measured flank" in notes["pinion"]
     assert "topography measured on 2 of 20 teeth" in notes["wheel"]
@@ -129,7 +129,7 @@ def test_tolerance_studies_a_measured_gear_against_drawn_mates(tmp_path, capsys)
     text = capsys.readouterr().out
     assert "the pinion is the measured one in every sample" in text
     import xarray as xr
-    with xr.open_dataset(tmp_path / "tolerance-measured-grade6" / "tolerance.nc", engine="h5netcdf") as ds:
+    with xr.open_dataset(tmp_path / "yuan2018_measured" / "tolerance-measured-grade6" / "tolerance.nc", engine="h5netcdf") as ds:
         assert ds.attrs["mesh_periods"] == 20 and ds.attrs["pinion_grade"] == -1 and ds.attrs["wheel_grade"] == 6
         assert float(abs(ds.pinion_pitch_offset).max()) == 0.0 and float(abs(ds.wheel_pitch_offset).max()) > 0
         spread = float(ds.lste_peak_to_peak.sel(torque=500).std())

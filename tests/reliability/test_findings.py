@@ -138,7 +138,7 @@ def test_breaking_a_stale_lock_lets_exactly_one_run_in(tmp_path):
 def test_a_result_without_its_run_json_is_not_accepted_as_input(tmp_path, cache):
     res = run("ltca", *FAST, "--no-figures", "--out", str(tmp_path))
     assert res.returncode == 0, res.stderr
-    folder = tmp_path / "ltca-short-analytic-cycle-mesh"
+    folder = tmp_path / "yuan2018" / "ltca-short-analytic-cycle-mesh"
     (folder / "run.json").unlink()  # as a run that filled the disk at its last step left it
     res = run("dynamics", "--ltca", str(folder / "ltca.nc"), "--torque", "500", "--out", str(tmp_path / "d"))
     one_line(res, 2, "--ltca", "no run.json")
@@ -148,7 +148,7 @@ def test_a_result_without_its_run_json_is_not_accepted_as_input(tmp_path, cache)
 def test_a_changed_result_is_not_accepted_as_input(tmp_path, cache):
     res = run("ltca", *FAST, "--no-figures", "--out", str(tmp_path))
     assert res.returncode == 0, res.stderr
-    nc = tmp_path / "ltca-short-analytic-cycle-mesh" / "ltca.nc"
+    nc = tmp_path / "yuan2018" / "ltca-short-analytic-cycle-mesh" / "ltca.nc"
     data = bytearray(nc.read_bytes())
     data[len(data) // 2] ^= 0x01
     nc.write_bytes(bytes(data))
@@ -162,7 +162,7 @@ def _start_ltca(tmp_path, *extra):
     proc = subprocess.Popen([HELIXDYN, "ltca", "--positions", "256", "--torque", "300", "1500", "2500",
                              *extra, "--out", str(tmp_path)], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             text=True)
-    lock = tmp_path / "ltca-short-analytic" / ".helixdyn.lock"
+    lock = tmp_path / "yuan2018" / "ltca-short-analytic" / ".helixdyn.lock"
     deadline = time.time() + 120
     while not lock.exists() and proc.poll() is None and time.time() < deadline:
         time.sleep(0.05)
@@ -177,7 +177,7 @@ def test_sigterm_stops_a_run_like_ctrl_c(tmp_path, cache):
     proc.send_signal(signal.SIGTERM)
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 128 + signal.SIGTERM and "stopped by SIGTERM" in err and "Traceback" not in err, err
-    assert not lock.exists() and not (tmp_path / "ltca-short-analytic").exists()  # nothing half-written
+    assert not lock.exists() and not (tmp_path / "yuan2018" / "ltca-short-analytic").exists()  # nothing half-written
 
 
 @pytest.mark.slow  # subprocess runs of the real command
@@ -196,7 +196,7 @@ def test_the_figure_worker_dies_with_its_killed_parent(tmp_path, cache):
 
 @pytest.mark.slow  # subprocess runs of the real command
 def test_staging_folders_of_a_killed_run_are_cleaned_by_the_next(tmp_path, cache):
-    folder = tmp_path / "ltca-short-analytic-cycle-mesh"
+    folder = tmp_path / "yuan2018" / "ltca-short-analytic-cycle-mesh"
     (folder / ".staging-abc123").mkdir(parents=True)
     (folder / ".staging-abc123" / "ltca.nc").write_bytes(b"half")
     (folder / ".run.json.xyz.tmp").write_bytes(b"{")

@@ -16,11 +16,11 @@ QUICK_TEXTBOOK = ["--torque", "100", "200", "--positions", "8", "--speed-rpm", "
 def yuan_report(tmp_path_factory):
     folder = tmp_path_factory.mktemp("study-yuan2018")
     assert main(["study", "yuan2018", "--out", str(folder), *QUICK_YUAN]) == 0
-    return folder / "study" / "report.html"
+    return folder / "yuan2018" / "study" / "report.html"
 
 
 @pytest.fixture(scope="session")
 def textbook_report(tmp_path_factory):
     folder = tmp_path_factory.mktemp("study-textbook")
     assert main(["study", "textbook_spur_rotor", "--out", str(folder), *QUICK_TEXTBOOK]) == 0
-    return folder / "study" / "report.html"
+    return folder / "textbook_spur_rotor" / "study" / "report.html"

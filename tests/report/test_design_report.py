@@ -32,7 +32,7 @@ def test_study_report_has_the_design(tmp_path):
     src.write_text(PAIR_ONLY, encoding="utf-8")
     assert main(["study", str(src), "--out", str(tmp_path / "out"), "--positions", "8",
                  "--tolerance-samples", "0"]) == 0
-    path = tmp_path / "out" / "study" / "report.html"
+    path = tmp_path / "out" / "designed_pair" / "study" / "report.html"
     report = parse_report(path)
     assert {"design-best", "design-summary", "design-loads"} <= set(report.ids["table"])
     assert {"fig-design-harris", "fig-design-tradeoff"} <= set(report.ids["figure"])

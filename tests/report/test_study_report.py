@@ -127,7 +127,7 @@ def test_failed_analysis_is_one_line_and_the_rest_is_written(tmp_path):
                    'helix_angle_deg = 15\nface_width_mm = 30\n[pinion]\nteeth = 23\nhand = "right"\n'
                    '[wheel]\nteeth = 41\nhand = "left"\n', encoding="utf-8")
     assert main(["study", str(src), "--out", str(tmp_path / "out"), "--torque", "50", "100", "--positions", "8"]) == 0
-    path = tmp_path / "out" / "study" / "report.html"
+    path = tmp_path / "out" / "pair_only" / "study" / "report.html"
     report = parse_report(path)
     check_self_contained(path, report)
     assert [i for t, i in report.order if t == "section"] == list(SECTIONS)
@@ -138,7 +138,7 @@ def test_failed_analysis_is_one_line_and_the_rest_is_written(tmp_path):
         assert fig in report.ids["figure"]
     for table in ("gear-data", "errors", "iso1328", "iso6336", "ltca-table-none", "run-times", "versions"):
         assert table in report.ids["table"]
-    info = json.loads((tmp_path / "out" / "study" / "run.json").read_text())
+    info = json.loads((tmp_path / "out" / "pair_only" / "study" / "run.json").read_text())
     assert len(info["failed_parts"]) == len(report.failed)
     # 23/41 teeth: 943 mesh periods of hunting cycle; the tolerance study is over the report's budget and says so
     assert "Not run in this report: pitch errors need the whole hunting cycle of 943 mesh periods" in \
@@ -187,5 +187,5 @@ def test_full_yuan2018_study(tmp_path):
     """The full study (all torques of both sets, 361 sweep speeds): every part computed."""
     from helixdyn.cli import main
     assert main(["study", "--out", str(tmp_path)]) == 0
-    report, case = check_report(tmp_path / "study" / "report.html", "yuan2018", ["short", "long"], [300.0, 2500.0])
+    report, case = check_report(tmp_path / "yuan2018" / "study" / "report.html", "yuan2018", ["short", "long"], [300.0, 2500.0])
     assert [float(r[0]) for r in report.tables["ltca-table-short"][1:]] == list(case.torques("short"))

@@ -25,7 +25,7 @@ def test_sweep_writes_dataset_figures_peaks_and_marker(tmp_path):
     out = tmp_path / "res"
     p = run("--speed-rpm", "5900:6300:50", "--torque", "2500", "--workers", "1", "--out", str(out))
     assert p.returncode == 0, p.stderr
-    out = out / "sweep-short-linear"
+    out = out / "yuan2018" / "sweep-short-linear"
     names = {f.name for f in out.iterdir()}
     assert {"sweep.nc", "sweep_rms_dte.png", "interference.png", "run.json"} <= names
     assert not [n for n in names if n.startswith(".staging")]
@@ -43,7 +43,7 @@ def test_sweep_tangent_mesh_stiffness(tmp_path):
             "--no-figures", "--out", str(out))
     assert p.returncode == 0, p.stderr
     assert "tangent stiffness" in p.stdout
-    folder = out / "sweep-short-linear-tangent"  # its own run folder: a secant sweep's results stay beside it
+    folder = out / "yuan2018" / "sweep-short-linear-tangent"  # its own run folder: a secant sweep's results stay beside it
     assert json.loads((folder / "run.json").read_text())["mesh_stiffness"] == "tangent"
     with xr.open_dataset(folder / "sweep.nc", engine="h5netcdf") as ds:
         assert ds.attrs["mesh_stiffness_model"] == "tangent"

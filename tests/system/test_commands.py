@@ -14,15 +14,15 @@ def test_modes_command(tmp_path, capsys):
     assert main(["modes", TEXTBOOK, "--modes", "8", "--out", str(tmp_path)]) == 0
     out = capsys.readouterr().out
     assert "dominant mesh mode" in out and "rigid-body mode(s) filtered" in out
-    ds = xr.load_dataset(tmp_path / "modes" / "modes.nc")
+    ds = xr.load_dataset(tmp_path / "textbook_spur_rotor" / "modes" / "modes.nc")
     assert ds.frequency.size == 8 and ds.frequency.attrs["units"] == "Hz"
-    assert (tmp_path / "modes" / "modes.png").is_file()
+    assert (tmp_path / "textbook_spur_rotor" / "modes" / "modes.png").is_file()
 
 
 def test_static_command(tmp_path, capsys):
     assert main(["static", TEXTBOOK, "--torque", "150", "--out", str(tmp_path)]) == 0
     assert "bearing reactions" in capsys.readouterr().out
-    ds = xr.load_dataset(tmp_path / "static" / "static.nc")
+    ds = xr.load_dataset(tmp_path / "textbook_spur_rotor" / "static" / "static.nc")
     assert float(ds.output_torque) == 150.0
     assert ds.bearing_force.attrs["units"].startswith("N")
 

@@ -21,7 +21,7 @@ def run(*args):
 def test_tolerance_writes_the_study(tmp_path):
     p = run("--samples", "8", "--grade", "7", "--seed", "3", "--workers", "1", *FAST, "--out", str(tmp_path))
     assert p.returncode == 0, p.stderr
-    out = tmp_path / "tolerance-grade7"
+    out = tmp_path / "yuan2018" / "tolerance-grade7"
     names = {f.name for f in out.iterdir()}
     assert {"tolerance.nc", "samples.csv", "summary.csv", "sensitivity.csv", "lste_peak_to_peak.png",
             "face_load_factor.png", "run.json"} <= names
@@ -42,7 +42,7 @@ def test_tolerance_with_dynamics(tmp_path):
     p = run("--samples", "4", "--speed-rpm", "3000", "5000", "--positions", "8", "--points", "12", "--torque",
             "1500", "--workers", "1", "--out", str(tmp_path))
     assert p.returncode == 0, p.stderr
-    out = tmp_path / "tolerance-grade6"
+    out = tmp_path / "yuan2018" / "tolerance-grade6"
     assert (out / "rms_dte.png").exists()
     with xr.open_dataset(out / "tolerance.nc", engine="h5netcdf") as ds:
         assert ds.rms_dte.shape == (4, 1, 2) and list(ds.speed.values) == [3000.0, 5000.0]
@@ -64,7 +64,7 @@ def test_dynamics_of_a_long_hunting_cycle_are_refused_at_once(tmp_path):
 def test_without_inspection_every_draw_is_kept(tmp_path):
     p = run("--samples", "4", "--no-inspection", *FAST, "--workers", "1", "--no-figures", "--out", str(tmp_path))
     assert p.returncode == 0, p.stderr
-    with xr.open_dataset(tmp_path / "tolerance-grade6" / "tolerance.nc", engine="h5netcdf") as ds:
+    with xr.open_dataset(tmp_path / "yuan2018" / "tolerance-grade6" / "tolerance.nc", engine="h5netcdf") as ds:
         assert ds.attrs["inspect"] == 0 and int(ds.pinion_attempts.max()) == 1
     assert "inspection:" not in p.stdout
 

@@ -15,8 +15,10 @@ def add_case_argument(parser) -> None:
 def add_out_argument(parser) -> None:
     """Add ``--out DIR``."""
     parser.add_argument("--out", metavar="DIR", default=None,
-                        help="parent folder of the run folder (default: results/<case>); each run writes into "
-                             "DIR/<run name>, e.g. ltca-short-analytic, modes, static")
+                        help="results folder (default: results); each run writes into DIR/<case>/<run name>, "
+                             "e.g. results/yuan2018/ltca-short-analytic, so cases and variants never mix")
+    parser.add_argument("--force", action="store_true",
+                        help="replace a run folder that holds the results of another case file of the same name")
 
 
 def add_dask_arguments(parser, default_workers: str) -> None:
@@ -64,14 +66,46 @@ def system_estimate(case, what: str, torques=(None,), errors=None):
 
 
 def out_dir(args, case, run_name: str | None = None) -> Path:
-    """The run folder: ``<--out or results/<case>>/<run_name>`` (without a run name: the parent itself, as
-    earlier versions did). An empty ``--out`` is an error, not the default."""
+    """The run folder: ``<--out or results>/<case>/<run_name>`` (without a run name: the case's folder). The
+    case's name and the run name (what it holds: error set, model, variant) both name it, so two cases or two
+    variants given one ``--out`` never share a folder. An empty ``--out`` is an error, not the default."""
     from ..errors import InputError
 
     if args.out is not None and not str(args.out).strip():
-        raise InputError("--out", "must name a folder, got an empty string (leave --out out for results/<case>)")
-    parent = Path(args.out) if args.out else Path("results") / case.name
+        raise InputError("--out", "must name a folder, got an empty string (leave --out out for results)")
+    if args.out and Path(args.out).is_file():
+        raise InputError("--out", f"{args.out} is a file, not a folder")
+    parent = (Path(args.out) if args.out else Path("results")) / case.name
     return parent / run_name if run_name else parent
+
+
+def case_file(source: str) -> str:
+    """The case file a run came from, as ``run.json`` records it (``case_file``): resolved, so the same file
+    named two ways is one case; a built-in case by its name (``builtin:yuan2018``)."""
+    if source and not source.startswith("builtin:"):
+        return str(Path(source).resolve())
+    return source
+
+
+def check_same_case(folder, source: str, force: bool = False) -> None:
+    """Refuse (`InputError` naming ``--out``) to replace a complete run in `folder` that another case file wrote
+    (same ``[case] name``, another file), unless `force`: one case's results never silently replace another's."""
+    import json
+
+    from ..errors import InputError
+
+    marker = Path(folder) / "run.json"
+    if force or not marker.is_file():
+        return
+    try:
+        info = json.loads(marker.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return
+    previous = info.get("case_file")
+    if previous is not None and previous != case_file(source):
+        raise InputError("--out", f"{folder} holds the results of case {info.get('case', '?')!r} from {previous}, "
+                                  f"not from {source}; give the case another [case] name, give another --out, or "
+                                  f"add --force to replace them")
 
 
 def system_for_command(case, torque=None):
@@ -149,6 +183,9 @@ def run_output(folder, args, manifest: dict, estimate=None):
         raise EstimateShown()
     argv = getattr(args, "argv", None)
     info = {"helixdyn_version": __version__, "command_line": ["helixdyn", *(argv or [])], **manifest}
+    if manifest.get("case_source"):
+        check_same_case(folder, manifest["case_source"], getattr(args, "force", False))
+        info["case_file"] = case_file(manifest["case_source"])
     with renamed({"out": "--out"}), output_folder(folder, info, command=" ".join(info["command_line"][:2])) as out:
         if estimate is not None:
             print(estimate.line(), flush=True)

@@ -145,7 +145,8 @@ def run(args) -> int:
     import warnings
 
     from .progress import progress_bar
-    folder = out_dir(args, case, run_name(errors, args.solver, args.mesh_stiffness))
+    folder = out_dir(args, case, run_name(errors, args.solver, args.mesh_stiffness, args.harmonics,
+                                          given_ltca=ltca is not None))
     manifest = {"command": "dynamics", "case": case.name, "case_source": case.source, "errors": errors,
                 "speed_rpm": args.speed_rpm, "torques_Nm": torques, "solver": args.solver,
                 "harmonics": args.harmonics, "steps_per_mesh": args.steps_per_mesh,
@@ -188,10 +189,17 @@ def run(args) -> int:
 _NOT_MODEL = ("title", "dte_definition", "software", "citation", "ltca_seconds", "run_seconds", "case")
 
 
-def run_name(errors: str, solver: str, mesh_stiffness: str = "secant") -> str:
+def run_name(errors: str, solver: str, mesh_stiffness: str = "secant", harmonics: int | None = None,
+             given_ltca: bool = False) -> str:
     """The run folder's name: what it holds (``dynamics-long-hb``, ``dynamics-short-newmark``,
-    ``dynamics-long-hb-tangent``)."""
-    return "-".join(["dynamics", errors or "given-ltca", solver] + (["tangent"] if mesh_stiffness == "tangent" else []))
+    ``dynamics-long-hb-tangent``); a variant of the defaults says so (``dynamics-short-hb-h24-given-ltca``: H
+    = 24, the LTCA of ``--ltca``), so it never replaces the default run."""
+    parts = ["dynamics", errors or "given-ltca", solver] + (["tangent"] if mesh_stiffness == "tangent" else [])
+    if harmonics is not None:
+        parts.append(f"h{int(harmonics)}")
+    if given_ltca and errors:
+        parts.append("given-ltca")
+    return "-".join(parts)
 
 
 def summary_rows(ds) -> list[dict]:

@@ -141,7 +141,7 @@ def run(args) -> int:
                 raise CaseError("--errors", str(exc).split(": ", 1)[-1]) from None
             raise
     folder = out_dir(args, case, RUN_NAME)
-    command = reproduce(args, out_dir(args, case))
+    command = reproduce(args, args.out or "results")
     total = len(stage_names(case, options))
     manifest = {"command": "study", "case": case.name, "case_source": case.source,
                 "options": jsonable(dict(vars(options))),
