@@ -27,6 +27,7 @@ from .contact.model import (
 from .errors import CaseError, choose, positive_values, renamed, unknown_key
 from .gear.deviations import Component, ErrorSet, GearErrors, Misalignment
 from .gear.geometry import Gear, GearPair, Material
+from .run_defaults import RunDefaults, parse_defaults
 from .schema import MATERIAL, Field, is_plain_name, parse_table
 
 META = {
@@ -234,6 +235,7 @@ class Case:
     error_sets: dict
     modifications: dict  # "pinion"/"wheel" -> GearErrors with modifications only
     raw: dict = field(repr=False, default_factory=dict)
+    defaults: RunDefaults = field(default_factory=RunDefaults)  # the [dynamics] table
     source: str = ""
 
     def errors(self, name: str | None = None) -> ErrorSet:
@@ -553,7 +555,8 @@ def parse_case(raw: dict, source: str = "") -> Case:
                                      f"folder); give [case] name = \"...\" (letters, digits, _ - .)")
     return Case(name=name, title=meta["title"],
                 citation=meta["citation"], assumptions=tuple(meta["assumptions"] or ()), pair=pair,
-                ltca=settings, error_sets=sets, modifications=mods, raw=raw, source=source)
+                ltca=settings, error_sets=sets, modifications=mods, raw=raw, source=source,
+                defaults=parse_defaults(raw.get("dynamics"), sets))
 
 
 SHAPES_DOC = """## Deviation shapes
@@ -607,7 +610,9 @@ def schema_markdown() -> str:
              "Generated from `helixdyn/case.py` and `helixdyn/system/case_schema.py` "
              "(`python -m helixdyn.case > docs/case-file.md`). Units are in the key names; values are converted to "
              "SI on load. Pinion = gear 1 = driving gear. `helixdyn init` writes a documented example case.", ""]
+    from .run_defaults import DYNAMICS
     for title, spec in (("[case]", META), ("[pair]", PAIR), ("[pinion] and [wheel]", GEAR), ("[ltca]", LTCA),
+                        ("[dynamics]", DYNAMICS),
                         ("[errors.NAME]", ERROR_SET), ("[errors.NAME.misalignment]", MISALIGNMENT),
                         ("[errors.NAME.pinion|wheel].profile", PROFILE), ("….helix", HELIX), ("….pitch", PITCH),
                         ("….accumulated_pitch", ACCUMULATED), ("….runout", RUNOUT), ("….measurement", MEASUREMENT),

@@ -56,7 +56,7 @@ def test_ltca_dynamics_sweep_study_into_one_out_keep_each_others_files(tmp_path)
               "--out", out)
     assert res.returncode == 0, res.stderr
     res = run("study", "--errors", "short", "--torque", "300", "2500", "--positions", "8", "--dynamics-torque",
-              "2500", "--sweep-speed", "1000:10000:1000", "--out", out)
+              "2500", "--sweep-speed-rpm", "1000:10000:1000", "--out", out)
     assert res.returncode == 0, res.stderr
     folders = {"ltca-short-analytic": ("ltca", {"ltca.nc", "summary.csv"}),
                "dynamics-short-hb-given-ltca": ("dynamics", {"dynamics.nc", "summary.csv"}),

@@ -6,10 +6,10 @@ import pytest
 from helixdyn.cli import main
 
 #: a reduced yuan2018 study: both error sets at the paper's two dynamic torques, coarse LTCA and sweep grids
-QUICK_YUAN = ["--torque", "300", "2500", "--positions", "8", "--sweep-speed", "1000:10000:250"]
+QUICK_YUAN = ["--torque", "300", "2500", "--positions", "8", "--sweep-speed-rpm", "1000:10000:250"]
 #: the textbook spur rotor (no error sets, given mesh stiffness, no speed in the case)
 QUICK_TEXTBOOK = ["--torque", "100", "200", "--positions", "8", "--speed-rpm", "3000", "--dynamics-torque", "200",
-                  "--sweep-speed", "500:6000:250"]
+                  "--sweep-speed-rpm", "500:6000:250"]
 
 
 @pytest.fixture(scope="session")

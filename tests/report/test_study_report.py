@@ -162,8 +162,8 @@ def test_tolerance_study_in_the_report(yuan_report):
 
 @pytest.mark.parametrize("args, field", [
     (["nosuchcase"], "case"),
-    (["yuan2018", "--sweep-speed", "5000:1000:10"], "--sweep-speed"),
-    (["yuan2018", "--sweep-speed", "fast"], "--sweep-speed"),
+    (["yuan2018", "--sweep-speed-rpm", "5000:1000:10"], "--sweep-speed-rpm"),
+    (["yuan2018", "--sweep-speed-rpm", "fast"], "--sweep-speed-rpm"),
     (["yuan2018", "--speed-rpm", "-5"], "--speed-rpm"),
     (["yuan2018", "--errors", "bogus"], "--errors"),
     (["yuan2018", "--positions", "1"], "--positions"),

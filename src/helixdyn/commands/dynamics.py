@@ -15,7 +15,6 @@ from .common import (
     write_figures,
 )
 
-DEFAULT_TORQUES = (300.0, 2500.0)  # the paper's Figs 14-17
 #: the largest --harmonics and --steps-per-mesh (far beyond any converged response; docs/dynamics-solvers.md)
 MAX_HARMONICS, MAX_STEPS_PER_MESH = 2000, 100_000
 
@@ -36,11 +35,12 @@ def register(sub) -> None:
                                    "Writes dynamics.nc and figures like the paper's Figs 14-17.")
     add_case_argument(p)
     p.add_argument("--errors", metavar="SET",
-                   help="error set of the LTCA (default: 'long' if the case has it, else the case's)")
+                   help="error set of the LTCA (default: the case's [dynamics] errors, else [ltca] errors)")
     p.add_argument("--speed-rpm", type=float, metavar="N",
                    help="pinion speed [r/min] (default: system.power.speed_rpm)")
     p.add_argument("--torque", nargs="+", metavar="T",
-                   help="output torques [N m] (default: 300 2500, the paper's Figs 14-17)")
+                   help="output torques [N m] (default: the case's [dynamics] torques_Nm, else the LTCA torques of "
+                        "the error set; with --ltca: those of them that the file holds, else all of its torques)")
     p.add_argument("--solver", choices=("hb", "newmark"), default="hb",
                    help="harmonic balance (default) or Newmark time integration")
     p.add_argument("--harmonics", type=int, metavar="H",
@@ -56,6 +56,15 @@ def register(sub) -> None:
     add_out_argument(p)
     add_budget_arguments(p)
     p.set_defaults(run=run)
+
+
+def _torques_of_file(ltca, torques, why):
+    """The default torques with ``--ltca``: the case's choice when the file holds them all, else the file's."""
+    import numpy as np
+    stored = np.asarray(ltca.torque.values, float)
+    if all(np.any(np.isclose(stored, t, rtol=1e-9, atol=0)) for t in torques):
+        return torques, why
+    return [float(t) for t in stored], "the torques of --ltca"
 
 
 def _load_ltca(path, case):
@@ -105,10 +114,12 @@ def run(args) -> int:
     """
     from ..case import load_case
     from ..dynamics.run import run_dynamics
-    from ..errors import CaseError, positive_values
+    from ..errors import CaseError, positive_values, renamed
     from ..pipeline import DEFAULT_CACHE
+    from ..run_defaults import choose_errors, choose_torques, describe_choices, torque_text
 
     case = load_case(args.case)
+    why_errors = "given"
     ltca = None
     if args.ltca:
         ltca = _load_ltca(args.ltca, case)
@@ -117,11 +128,16 @@ def run(args) -> int:
                                         f"{args.ltca}")
         errors = ltca.attrs.get("error_set", "")
     else:
-        errors = args.errors or ("long" if "long" in case.error_sets else None)
-        errors = case.errors(errors).name  # validates the name before any work
+        with renamed({"errors": "--errors"}):
+            errors, why_errors = choose_errors(case, args.errors)  # validates the name before any work
     if args.speed_rpm is not None:
         positive_values("--speed-rpm", [args.speed_rpm], "r/min", "the pinion speed")
-    torques = list(torque_values(args.torque) or DEFAULT_TORQUES)
+    torques, why_torques = choose_torques(case, errors, torque_values(args.torque))
+    torques = list(torques)
+    if ltca is not None and why_torques != "given":
+        torques, why_torques = _torques_of_file(ltca, torques, why_torques)
+    chosen = describe_choices("dynamics", {"errors": (errors, why_errors),
+                                           "torques": (torque_text(torques), why_torques)})
     if ltca is not None:  # a given LTCA serves its own torques only (k_m, e_m are not linear in the torque)
         import numpy as np
         stored = np.asarray(ltca.torque.values, float)
@@ -150,9 +166,10 @@ def run(args) -> int:
     manifest = {"command": "dynamics", "case": case.name, "case_source": case.source, "errors": errors,
                 "speed_rpm": args.speed_rpm, "torques_Nm": torques, "solver": args.solver,
                 "harmonics": args.harmonics, "steps_per_mesh": args.steps_per_mesh,
-                "ltca_file": str(args.ltca) if args.ltca else None, **measured_gears(case, errors)}
+                "ltca_file": str(args.ltca) if args.ltca else None, "chosen_from_case": chosen,
+                **measured_gears(case, errors)}
     estimate = _estimate(case, ltca, torques, errors, args)
-    with run_output(folder, args, manifest, estimate) as out:  # the folder is checked and locked before the solve
+    with run_output(folder, args, manifest, estimate, chosen) as out:  # checked and locked before the solve
         from ..gear.load import load_warnings
         for message in load_warnings(case.pair, torques):
             warnings.warn(message, stacklevel=1)

@@ -27,7 +27,7 @@ def register(sub) -> None:
                                    "speed x torque sweep with resonance prediction - and writes one self-contained "
                                    "report.html (figures embedded, no external resource; opens in any browser, "
                                    "prints to PDF). A part whose analysis fails says so in the report and the rest "
-                                   "is still written. Smaller grids (--torque, --sweep-speed, --positions) give a "
+                                   "is still written. Smaller grids (--torque, --sweep-speed-rpm, --positions) give a "
                                    "quicker study.")
     add_case_argument(p)
     p.add_argument("--errors", nargs="+", metavar="SET",
@@ -37,13 +37,17 @@ def register(sub) -> None:
     p.add_argument("--speed-rpm", type=float, metavar="N",
                    help="pinion speed of the dynamics [r/min] (default: system.power.speed_rpm)")
     p.add_argument("--dynamics-torque", nargs="+", metavar="T",
-                   help="output torques of the dynamics [N m] (default: 300 2500, the paper's Figs 14-17)")
-    p.add_argument("--dynamics-errors", metavar="SET", help="error set of the dynamics (default: long if present)")
-    p.add_argument("--sweep-speed", metavar="START:STOP:STEP",
-                   help="sweep speeds [r/min] (default 1000:10000:25, the paper's Fig. 8)")
+                   help="output torques of the dynamics [N m] (default: the case's [dynamics] torques_Nm, else the "
+                        "LTCA torques of its error set)")
+    p.add_argument("--dynamics-errors", metavar="SET",
+                   help="error set of the dynamics (default: the case's [dynamics] errors, else [ltca] errors)")
+    p.add_argument("--sweep-speed-rpm", metavar="START:STOP:STEP",
+                   help="sweep speeds [r/min] (default: the case's [dynamics] sweep_speed_rpm, else 1000:10000:25)")
     p.add_argument("--sweep-torque", nargs="+", metavar="T",
-                   help="sweep torques [N m] (default: the LTCA torques of the sweep's error set)")
-    p.add_argument("--sweep-errors", metavar="SET", help="error set of the sweep (default: short if present)")
+                   help="sweep torques [N m] (default: the case's [dynamics] sweep_torques_Nm, else the LTCA "
+                        "torques of the sweep's error set)")
+    p.add_argument("--sweep-errors", metavar="SET",
+                   help="error set of the sweep (default: the case's [dynamics] sweep_errors, else [ltca] errors)")
     p.add_argument("--positions", type=int, metavar="N", help="LTCA positions per mesh period (default: the case's)")
     p.add_argument("--workers", type=int, default=1, metavar="N",
                    help="sweep worker processes (default 1: in this process)")
@@ -65,7 +69,7 @@ def _speeds(text):
     except ValueError:
         values = ()
     if len(values) != 3:
-        raise CaseError("--sweep-speed", f"must be START:STOP:STEP in r/min, got {text!r}")
+        raise CaseError("--sweep-speed-rpm", f"must be START:STOP:STEP in r/min, got {text!r}")
     return values
 
 
@@ -88,7 +92,7 @@ def reproduce(args, folder) -> str:
     words = ["helixdyn", "study", args.case]
     for flag, value in (("--errors", args.errors), ("--torque", args.torque), ("--speed-rpm", args.speed_rpm),
                         ("--dynamics-torque", args.dynamics_torque), ("--dynamics-errors", args.dynamics_errors),
-                        ("--sweep-speed", args.sweep_speed), ("--sweep-torque", args.sweep_torque),
+                        ("--sweep-speed-rpm", args.sweep_speed_rpm), ("--sweep-torque", args.sweep_torque),
                         ("--sweep-errors", args.sweep_errors), ("--positions", args.positions),
                         ("--workers", None if args.workers == 1 else args.workers),
                         ("--grade", None if args.grade == 6 else args.grade),
@@ -108,7 +112,7 @@ def run(args) -> int:
     from ..errors import CaseError, renamed
     from ..report import REPORT_NAME
     from ..report.sections import build_document
-    from ..report.study import SWEEP_SPEEDS, StudyOptions, check_options, run_study, stage_names
+    from ..report.study import StudyOptions, check_options, run_study, stage_names
     from .progress import progress_bar
 
     t0 = time.perf_counter()
@@ -121,7 +125,7 @@ def run(args) -> int:
         torques=tuple(args.torque) if args.torque else None,
         error_sets=tuple(args.errors) if args.errors else None,
         dynamics_errors=args.dynamics_errors, sweep_errors=args.sweep_errors, speed_rpm=args.speed_rpm,
-        sweep_speeds=_speeds(args.sweep_speed) if args.sweep_speed else SWEEP_SPEEDS,
+        sweep_speeds=_speeds(args.sweep_speed_rpm) if args.sweep_speed_rpm else None,
         sweep_torques=tuple(args.sweep_torque) if args.sweep_torque else None,
         positions_per_mesh=args.positions, workers=args.workers, grade=args.grade,
         **({} if args.tolerance_samples is None else {"tolerance_samples": args.tolerance_samples}))
@@ -130,8 +134,9 @@ def run(args) -> int:
         options = replace(options, dynamics_torques=tuple(args.dynamics_torque))
     names = {"torques": "--torque", "error_sets": "--errors", "dynamics_errors": "--dynamics-errors",
              "sweep_errors": "--sweep-errors", "speed_rpm": "--speed-rpm", "dynamics_torques": "--dynamics-torque",
-             "sweep_speeds": "--sweep-speed", "sweep_torques": "--sweep-torque", "positions_per_mesh": "--positions",
-             "workers": "--workers", "grade": "--grade", "speed": "--sweep-speed", "speeds_rpm": "--sweep-speed",
+             "sweep_speeds": "--sweep-speed-rpm", "sweep_torques": "--sweep-torque",
+             "positions_per_mesh": "--positions", "workers": "--workers", "grade": "--grade",
+             "speed": "--sweep-speed-rpm", "speeds_rpm": "--sweep-speed-rpm",
              "tolerance_samples": "--tolerance-samples"}
     with renamed(names):
         try:
@@ -140,13 +145,15 @@ def run(args) -> int:
             if exc.field in ("errors", "ltca.errors") and args.errors:
                 raise CaseError("--errors", str(exc).split(": ", 1)[-1]) from None
             raise
+    chosen = _chosen(case, args, options)
     folder = out_dir(args, case, RUN_NAME)
     command = reproduce(args, args.out or "results")
     total = len(stage_names(case, options))
     manifest = {"command": "study", "case": case.name, "case_source": case.source,
                 "options": jsonable(dict(vars(options))),
                 **measured_gears(case, *options.error_sets, options.dynamics_errors, options.sweep_errors)}
-    with run_output(folder, args, manifest, _estimate(case, options)) as out:  # checked, locked, estimated first
+    manifest["chosen_from_case"] = chosen
+    with run_output(folder, args, manifest, _estimate(case, options), chosen) as out:  # checked, locked, estimated
         print(f"helixdyn study — case {case.name}: LTCA ({', '.join(options.error_sets)}), ISO, system, dynamics "
               f"at {len(options.dynamics_torques)} torque(s), sweep of {options.sweep_errors}; report into "
               f"{folder}/", flush=True)
@@ -165,6 +172,21 @@ def run(args) -> int:
     for f in failed:
         print(f"  not computed: {f}")
     return 0
+
+
+def _chosen(case, args, options) -> str:
+    """The line saying which operating points the study took from the case (`helixdyn.run_defaults`)."""
+    from ..run_defaults import choose_errors, choose_speeds, choose_torques, describe_choices, torque_text
+    start, stop, step = options.sweep_speeds
+    return describe_choices("study", {
+        "dynamics errors": (options.dynamics_errors, choose_errors(case, args.dynamics_errors)[1]),
+        "dynamics torques": (torque_text(options.dynamics_torques),
+                             choose_torques(case, options.dynamics_errors, args.dynamics_torque)[1]),
+        "sweep errors": (options.sweep_errors, choose_errors(case, args.sweep_errors, sweep=True)[1]),
+        "sweep torques": (torque_text(options.sweep_torques),
+                          choose_torques(case, options.sweep_errors, args.sweep_torque, sweep=True)[1]),
+        "sweep speeds": (f"{start:g}:{stop:g}:{step:g} r/min",
+                         choose_speeds(case, _speeds(args.sweep_speed_rpm) if args.sweep_speed_rpm else None)[1])})
 
 
 def _estimate(case, options):

@@ -29,12 +29,14 @@ def register(sub) -> None:
                                    "predicted from the modes with the mesh stiffness of each torque. Writes "
                                    "sweep.nc, a Fig. 8-style plot and an interference (Campbell-type) diagram.")
     add_case_argument(p)
-    p.add_argument("--errors", metavar="SET", default="short",
-                   help="error set of the LTCA (default: short, as the paper's Fig. 8)")
-    p.add_argument("--speed-rpm", metavar="A:B:STEP", default="1000:10000:25",
-                   help="pinion speeds from A to B by STEP [r/min] (default 1000:10000:25)")
+    p.add_argument("--errors", metavar="SET",
+                   help="error set of the LTCA (default: the case's [dynamics] sweep_errors, else [ltca] errors)")
+    p.add_argument("--speed-rpm", metavar="A:B:STEP",
+                   help="pinion speeds from A to B by STEP [r/min] (default: the case's [dynamics] "
+                        "sweep_speed_rpm, else 1000:10000:25)")
     p.add_argument("--torque", nargs="+", metavar="T",
-                   help="output torques [N m] (default: 100 300 500 1000 1500 2000 2500)")
+                   help="output torques [N m] (default: the case's [dynamics] sweep_torques_Nm, else the LTCA "
+                        "torques of the error set)")
     p.add_argument("--mesh", choices=("linear", "nonlinear"), default="linear",
                    help="linear time-varying mesh (harmonic balance, default) or nonlinear mesh with contact "
                         "loss (time integration, up- and down-sweeps)")
@@ -79,28 +81,40 @@ def run(args) -> int:
     """Run ``helixdyn sweep`` with parsed arguments; returns the exit code."""
     from ..case import load_case
     from ..dynamics.parallel import default_workers
-    from ..dynamics.sweep import DEFAULT_TORQUES, run_sweep
-    from ..errors import CaseError
+    from ..dynamics.sweep import run_sweep, speed_grid
+    from ..errors import CaseError, renamed
+    from ..run_defaults import choose_errors, choose_speeds, choose_torques, describe_choices, torque_text
     from .progress import progress_bar
 
-    speeds = parse_speed_range(args.speed_rpm)
-    torques = list(torque_values(args.torque) or DEFAULT_TORQUES)
+    given_speeds = parse_speed_range(args.speed_rpm) if args.speed_rpm is not None else None
+    given_torques = torque_values(args.torque)
     if args.workers is not None and not 1 <= args.workers <= MAX_WORKERS:
         raise CaseError("--workers", f"must be 1 .. {MAX_WORKERS} (a local cluster beyond the cores only "
                                      f"competes for them), got {args.workers}")
     workers = args.workers if args.workers is not None else default_workers()
     case = load_case(args.case)
-    errors = case.errors(args.errors).name  # validates the name before any work
+    with renamed({"errors": "--errors"}):
+        errors, why_errors = choose_errors(case, args.errors, sweep=True)  # validates the name before any work
+    torques, why_torques = choose_torques(case, errors, given_torques, sweep=True)
+    torques = list(torques)
+    if given_speeds is None:
+        grid, why_speeds = choose_speeds(case, None)
+        speeds = speed_grid(*grid)
+    else:
+        speeds, why_speeds = given_speeds, "given"
+    chosen = describe_choices("sweep", {
+        "errors": (errors, why_errors), "torques": (torque_text(torques), why_torques),
+        "speeds": (f"{speeds[0]:g}..{speeds[-1]:g} r/min ({speeds.size} points)", why_speeds)})
     folder = out_dir(args, case, run_name(errors, args.mesh, args.mesh_stiffness))
     manifest = {"command": "sweep", "case": case.name, "case_source": case.source, "errors": errors,
                 "mesh": args.mesh, "mesh_stiffness": args.mesh_stiffness,
                 "speed_rpm": {"start": float(speeds[0]), "stop": float(speeds[-1]), "count": int(speeds.size)},
                 "torques_Nm": torques, "workers": workers, "scheduler": args.scheduler,
-                **measured_gears(case, errors)}
+                "chosen_from_case": chosen, **measured_gears(case, errors)}
     from ..budget import sweep_cost
     from .common import ltca_estimate
     estimate = ltca_estimate(case, torques, errors) + sweep_cost(case, speeds.size, len(torques), args.mesh, workers)
-    with run_output(folder, args, manifest, estimate) as out:  # the folder is checked and locked before the sweep
+    with run_output(folder, args, manifest, estimate, chosen) as out:  # checked and locked before the sweep
         import warnings
 
         from ..gear.load import load_warnings

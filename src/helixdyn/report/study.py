@@ -20,10 +20,6 @@ import numpy as np
 
 from ..errors import CaseError, HelixdynError, distinct_positive_values
 
-#: The paper's dynamic operating points (Figs 14-17): output torques [N m] at 5000 r/min, long-term errors
-DYNAMICS_TORQUES = (300.0, 2500.0)
-#: Default sweep grid (paper Fig. 8): pinion speeds start, stop, step [r/min]
-SWEEP_SPEEDS = (1000.0, 10000.0, 25.0)
 #: Gear pairs of the report's tolerance study (at the lightest and heaviest LTCA torque of the system's set)
 TOLERANCE_SAMPLES = 40
 #: contact solves (positions x torques x pairs) the report's tolerance study may take (~0.2 ms each, ~40 s);
@@ -42,16 +38,18 @@ class StudyOptions:
     error_sets : sequence of str, optional
         Error sets analysed by the LTCA (default: every set of the case but ``none``; ``none`` if it has no other).
     dynamics_errors, sweep_errors : str, optional
-        Error set of the dynamics (default ``long`` when the case has it) and of the sweep (default ``short``),
-        else the case's ``[ltca].errors``.
+        Error set of the dynamics and of the sweep (default: the case's ``[dynamics]`` errors and sweep_errors,
+        else its ``[ltca].errors``; `helixdyn.run_defaults`).
     speed_rpm : float, optional
         Pinion speed of the dynamics [r/min] (default: ``[system.power].speed_rpm``).
-    dynamics_torques : sequence of float
-        Output torques of the dynamics [N m] (default 300 and 2500, the paper's Figs 14-17).
-    sweep_speeds : (start, stop, step)
-        Sweep grid [r/min] (default 1000:10000:25).
+    dynamics_torques : sequence of float, optional
+        Output torques of the dynamics [N m] (default: the case's ``[dynamics].torques_Nm``, else the LTCA
+        torques of the dynamics' error set).
+    sweep_speeds : (start, stop, step), optional
+        Sweep grid [r/min] (default: the case's ``[dynamics].sweep_speed_rpm``, else 1000:10000:25).
     sweep_torques : sequence of float, optional
-        Sweep torques [N m] (default: the LTCA torques of the sweep's error set).
+        Sweep torques [N m] (default: the case's ``[dynamics].sweep_torques_Nm``, else the LTCA torques of the
+        sweep's error set).
     positions_per_mesh : int, optional
         LTCA engagement positions per mesh period (default: the case's).
     workers : int
@@ -67,8 +65,8 @@ class StudyOptions:
     dynamics_errors: str | None = None
     sweep_errors: str | None = None
     speed_rpm: float | None = None
-    dynamics_torques: tuple = DYNAMICS_TORQUES
-    sweep_speeds: tuple = SWEEP_SPEEDS
+    dynamics_torques: tuple | None = None
+    sweep_speeds: tuple | None = None
     sweep_torques: tuple | None = None
     positions_per_mesh: int | None = None
     workers: int = 1
@@ -137,20 +135,23 @@ def check_options(case, options: StudyOptions) -> StudyOptions:
     chosen = tuple(options.error_sets) if options.error_sets else tuple(sets)
     for name in chosen:
         case.errors(name)
-    default = case.ltca.errors
-    dyn = options.dynamics_errors or ("long" if "long" in case.error_sets else default)
-    swp = options.sweep_errors or ("short" if "short" in case.error_sets else default)
-    for fld, name in (("dynamics_errors", dyn), ("sweep_errors", swp)):
+    from ..run_defaults import choose_errors, choose_speeds, choose_torques
+    names = {}
+    for fld, given, sweep in (("dynamics_errors", options.dynamics_errors, False),
+                              ("sweep_errors", options.sweep_errors, True)):
         try:
-            case.errors(name)
+            names[fld] = choose_errors(case, given, sweep=sweep)[0]
         except CaseError as exc:
             raise CaseError(fld, str(exc).split(": ", 1)[-1]) from None
+    dyn, swp = names["dynamics_errors"], names["sweep_errors"]
+    dynamics_torques = choose_torques(case, dyn, options.dynamics_torques)[0]
+    sweep_torques = choose_torques(case, swp, options.sweep_torques, sweep=True)[0]
     if options.speed_rpm is not None:
         v = float(options.speed_rpm)
         if not (math.isfinite(v) and v > 0):
             raise CaseError("speed_rpm", f"must be a finite pinion speed > 0 r/min, got {v:g}")
     try:
-        start, stop, step = (float(x) for x in options.sweep_speeds)
+        start, stop, step = (float(x) for x in choose_speeds(case, options.sweep_speeds)[0])
     except (TypeError, ValueError):
         raise CaseError("sweep_speeds", f"must be start, stop, step in r/min, got {options.sweep_speeds!r}") from None
     try:
@@ -171,8 +172,8 @@ def check_options(case, options: StudyOptions) -> StudyOptions:
         raise CaseError("tolerance_samples", f"must be 0 (no tolerance study) or a whole number >= 4, got {n!r}")
     return replace(options, torques=_positive_list("torques", options.torques), error_sets=chosen,
                    dynamics_errors=dyn, sweep_errors=swp,
-                   dynamics_torques=_positive_list("dynamics_torques", options.dynamics_torques),
-                   sweep_torques=_positive_list("sweep_torques", options.sweep_torques),
+                   dynamics_torques=_positive_list("dynamics_torques", dynamics_torques),
+                   sweep_torques=_positive_list("sweep_torques", sweep_torques),
                    sweep_speeds=(start, stop, step))
 
 
