@@ -37,9 +37,10 @@ class OutputFolder:
         self.files.append(name)
         return self.staging / name
 
-    def write_dataset(self, ds, name: str) -> None:
-        """Write an xarray Dataset as NetCDF (h5netcdf), built in memory first (`netcdf_bytes`)."""
-        self.path(name).write_bytes(netcdf_bytes(ds))
+    def write_dataset(self, ds, name: str, encoding: dict | None = None) -> None:
+        """Write an xarray Dataset as NetCDF (h5netcdf), built in memory first (`netcdf_bytes`); `encoding` per
+        variable as xarray takes it (``{"point_load": {"dtype": "float32", "zlib": True}}``)."""
+        self.path(name).write_bytes(netcdf_bytes(ds, encoding))
 
     def savefig(self, fig, name: str, dpi: int = 130) -> None:
         """Save a matplotlib Figure."""
@@ -83,12 +84,12 @@ def atomic_path(path):
             os.unlink(tmp)
 
 
-def netcdf_bytes(ds) -> bytes:
+def netcdf_bytes(ds, encoding: dict | None = None) -> bytes:
     """`ds` as the bytes of a NetCDF4 file (h5netcdf), built in memory.
 
     HDF5 never writes to the disk itself: a full disk is then an `OSError` of a plain write, which helixdyn
     reports in one line, instead of a crash inside the HDF5 library (seen as a segmentation fault)."""
-    return bytes(ds.to_netcdf(engine="h5netcdf"))
+    return bytes(ds.to_netcdf(engine="h5netcdf", encoding=encoding or None))
 
 
 def atomic_write_bytes(path, data: bytes) -> None:

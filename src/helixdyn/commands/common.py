@@ -160,14 +160,14 @@ def jsonable(value):
 
 
 @contextlib.contextmanager
-def run_output(folder, args, manifest: dict, estimate=None, chosen: str = ""):
+def run_output(folder, args, manifest: dict, estimate=None, note: str = ""):
     """`helixdyn.output.output_folder` for a command: a bad or busy folder is an error naming ``--out``.
 
     Enter it before computing: the location is checked (and locked) first. `manifest` gets the helixdyn
     version and the command line; the command adds its model choices through ``out.manifest``. With an
     `estimate` (`helixdyn.budget.Estimate`) the run's cost is printed first and a run above ``--max-time`` /
     ``--max-memory`` / the memory available is refused (the folder is left as it was); with ``--estimate`` the
-    estimate is all that happens (`helixdyn.budget.EstimateShown`, exit 0). `chosen` (the defaults the command
+    estimate is all that happens (`helixdyn.budget.EstimateShown`, exit 0). `note` (e.g. the defaults the command
     took from the case, `helixdyn.run_defaults.describe_choices`) is printed before the estimate. This is the one
     call a command makes for its output and its limits (see docs/reliability.md).
     """
@@ -179,8 +179,8 @@ def run_output(folder, args, manifest: dict, estimate=None, chosen: str = ""):
     limits = (parse_duration(args.max_time) if getattr(args, "max_time", None) else None,
               parse_size(args.max_memory) if getattr(args, "max_memory", None) else None)
     if estimate is not None and getattr(args, "estimate", False):
-        if chosen:
-            print(chosen, flush=True)
+        if note:
+            print(note, flush=True)
         print(estimate.line(), flush=True)
         check(estimate, *limits)
         raise EstimateShown()
@@ -190,8 +190,8 @@ def run_output(folder, args, manifest: dict, estimate=None, chosen: str = ""):
         check_same_case(folder, manifest["case_source"], getattr(args, "force", False))
         info["case_file"] = case_file(manifest["case_source"])
     with renamed({"out": "--out"}), output_folder(folder, info, command=" ".join(info["command_line"][:2])) as out:
-        if chosen:
-            print(chosen, flush=True)
+        if note:
+            print(note, flush=True)
         if estimate is not None:
             print(estimate.line(), flush=True)
             check(estimate, *limits)

@@ -37,6 +37,10 @@ def register(sub) -> None:
                    help="couple the LTCA to the deflection of the case's [system] model (shafts, bearings, gear "
                         "bodies), iterated to consistency; --no-system-deflection: the paper's model (default: "
                         "ltca.system_deflection of the case; see docs/deflection.md)")
+    p.add_argument("--fields", choices=("all", "mesh"), default="all",
+                   help="all: every field, the per-contact-point ones (load, separation, roll distances) in single "
+                        "precision and compressed (default); mesh: the mesh quantities only (k_m, LSTE, LCME, face "
+                        "load, ...), a file of a few MB also over a long hunting cycle")
     p.add_argument("--no-figures", action="store_true", help="write ltca.nc only")
     add_out_argument(p)
     add_budget_arguments(p)
@@ -91,10 +95,11 @@ def _run(args, figures) -> int:
     folder = out_dir(args, case, run_name(errors.name, model, coupled))
     from ..budget import ltca_cost
     with run_output(folder, args, {"command": "ltca", "case": case.name, "case_source": case.source,
-                                   "errors": errors.name, "torques_Nm": list(torques),
+                                   "errors": errors.name, "torques_Nm": list(torques), "fields": args.fields,
                                    "model": model.attrs(), "system_deflection": coupled,
                                    **measured_gears(case, errors)},
-                    estimate=ltca_cost(pair, errors, torques, model)) as out:
+                    estimate=ltca_cost(pair, errors, torques, model),
+                    note=file_note(pair, errors, torques, model, args.fields)) as out:
         from ..gear.load import load_warnings
         for message in load_warnings(pair, torques):
             print(f"helixdyn ltca: warning: {message}", file=sys.stderr)
@@ -133,11 +138,28 @@ def _run(args, figures) -> int:
             face += ["face_load_uncoupled", "face_load_factor_uncoupled", "system_misalignment"]
         figures.submit(out, "face_load.png", "plot_face_load", ds[face])
         figures.submit(out, "separation.png", "plot_separation", ds[["separation", "pinion_roll"]])
-        out.write_dataset(ds, "ltca.nc")
+        from ..ltca_file import compact_encoding, select_fields
+        stored = select_fields(ds, args.fields)
+        out.write_dataset(stored, "ltca.nc", compact_encoding(stored))
         out.write_text("summary.csv", csv_text(rows))
         figures.wait()
     print(f"results written to {folder}/ (ltca.nc, summary.csv{'' if args.no_figures else ', figures'})")
     return 0
+
+
+def file_note(pair, errors, torques, model, fields: str) -> str:
+    """'ltca.nc: ~12 MB (...)': the file's expected size (`helixdyn.ltca_file.file_bytes`), with the estimate."""
+    from ..contact.grid import contact_grid, positions
+    from ..contact.ltca import cycle_mesh_periods
+    from ..ltca_file import file_bytes, format_bytes
+    periods = cycle_mesh_periods(pair, errors, model.cycle)
+    lines = contact_grid(pair, positions(pair, model.positions_per_mesh, 1)[:1], model.points_per_line).shape[1]
+    n = model.positions_per_mesh * periods
+    size = file_bytes(n, lines, model.points_per_line, len(torques), fields)
+    if fields == "mesh":
+        return f"ltca.nc: ~{format_bytes(size)} (mesh quantities only, --fields mesh)"
+    return (f"ltca.nc: ~{format_bytes(size)} (per-contact-point fields in single precision, compressed; --fields "
+            f"mesh leaves them out: ~{format_bytes(file_bytes(n, lines, model.points_per_line, len(torques), 'mesh'))})")
 
 
 #: the coupled LTCA's cost over the uncoupled one's, for the estimate (bench/bench_deflection.py: 1.7-2.1)
