@@ -1,11 +1,46 @@
 """Shared fixtures: the built-in paper case and LTCA runs reused by several tests (computed once per session).
 
 Coarse settings are used where a property does not need resolution; each fixture states its settings.
+
+The suite has its own result cache: ``HELIXDYN_CACHE`` is set, before any test runs, to a temporary folder that
+every test and every command it starts (they inherit the environment) uses and that is removed at the end, so the
+suite never reads or writes the user's ``~/.cache/helixdyn`` (or their own ``$HELIXDYN_CACHE``). The session
+fails if that folder changed anyway.
 """
+import os
+import shutil
+import tempfile
+from pathlib import Path
+
 import pytest
 
 from helixdyn.case import load_case
 from helixdyn.contact.ltca import run_ltca
+
+#: the user's cache folder (helixdyn's default), watched over the session
+USER_CACHE = Path.home() / ".cache" / "helixdyn"
+#: the suite's own cache folder
+SUITE_CACHE = Path(tempfile.mkdtemp(prefix="helixdyn-test-cache-"))
+os.environ["HELIXDYN_CACHE"] = str(SUITE_CACHE)
+
+
+def cache_state(folder: Path):
+    """Every file under `folder` with its size and modification time (None: no such folder)."""
+    if not folder.is_dir():
+        return None
+    return sorted((str(p), p.stat().st_size, p.stat().st_mtime_ns) for p in folder.rglob("*") if p.is_file())
+
+
+USER_CACHE_AT_START = cache_state(USER_CACHE)
+
+
+def pytest_sessionfinish(session, exitstatus):
+    """Remove the suite's cache; fail the session if the user's cache changed while it ran."""
+    shutil.rmtree(SUITE_CACHE, ignore_errors=True)
+    if cache_state(USER_CACHE) != USER_CACHE_AT_START:
+        session.config.get_terminal_writer().line(f"ERROR: the test suite changed {USER_CACHE}", red=True)
+        session.exitstatus = pytest.ExitCode.TESTS_FAILED
+
 
 #: short-term torque list of the paper (Figs. 5-7) and the long-term list (Figs. 11-13, 15)
 SHORT_TORQUES = (100, 300, 500, 1000, 1500, 2000, 2500)
