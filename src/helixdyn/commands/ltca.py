@@ -105,6 +105,12 @@ def _run(args, figures) -> int:
             print(f"helixdyn ltca: warning: {message}", file=sys.stderr)
         if model.compliance == "fe":
             _fe_tables(pair, model.fe_resolution)
+        if not coupled:
+            from ..contact.short_cycle import describe_check, short_cycle_check
+            check = short_cycle_check(pair, errors, torques, model)
+            if check is not None:
+                print(f"helixdyn ltca: warning: {describe_check(check, torques)}", file=sys.stderr, flush=True)
+                out.manifest["short_cycle_mean_stiffness_change"] = [float(c) for c in check["change"]]
         # the cost first (a long hunting cycle must not start silently), also when stdout is not a terminal
         estimate = estimate_ltca(case, torques=torques, errors=errors, model=model)
         if coupled:  # about two to three LTCA solves per torque (docs/deflection.md, Cost)
