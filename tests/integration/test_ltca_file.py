@@ -72,3 +72,12 @@ def test_compression_shrinks_a_long_cycle_several_times():
     assert compact < 0.4 * full, (compact, full)
     mesh = select_fields(ds, "mesh")
     assert len(netcdf_bytes(mesh, compact_encoding(mesh))) < 0.5 * compact
+
+
+def test_local_contact_flag_names_its_run_folder(tmp_path):
+    from helixdyn.commands.ltca import LOCAL_CONTACT_LAWS
+    from helixdyn.contact.local import LAWS
+    assert LOCAL_CONTACT_LAWS == LAWS
+    assert main(["ltca", *FAST, "--local-contact", "weber", "--fields", "mesh", "--out", str(tmp_path)]) == 0
+    ds = xr.load_dataset(tmp_path / "yuan2018" / "ltca-short-analytic-weber" / "ltca.nc", engine="h5netcdf")
+    assert ds.attrs["local_contact"] == "weber"

@@ -129,7 +129,8 @@ def test_tolerance_studies_a_measured_gear_against_drawn_mates(tmp_path, capsys)
     text = capsys.readouterr().out
     assert "the pinion is the measured one in every sample" in text
     import xarray as xr
-    with xr.open_dataset(tmp_path / "yuan2018_measured" / "tolerance-measured-grade6" / "tolerance.nc", engine="h5netcdf") as ds:
+    nc = tmp_path / "yuan2018_measured" / "tolerance-measured-grade6" / "tolerance.nc"
+    with xr.open_dataset(nc, engine="h5netcdf") as ds:
         assert ds.attrs["mesh_periods"] == 20 and ds.attrs["pinion_grade"] == -1 and ds.attrs["wheel_grade"] == 6
         assert float(abs(ds.pinion_pitch_offset).max()) == 0.0 and float(abs(ds.wheel_pitch_offset).max()) > 0
         spread = float(ds.lste_peak_to_peak.sel(torque=500).std())

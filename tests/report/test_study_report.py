@@ -187,5 +187,6 @@ def test_full_yuan2018_study(tmp_path):
     """The full study (all torques of both sets, 361 sweep speeds): every part computed."""
     from helixdyn.cli import main
     assert main(["study", "--out", str(tmp_path)]) == 0
-    report, case = check_report(tmp_path / "yuan2018" / "study" / "report.html", "yuan2018", ["short", "long"], [300.0, 2500.0])
+    report, case = check_report(tmp_path / "yuan2018" / "study" / "report.html", "yuan2018", ["short", "long"],
+                                [300.0, 2500.0])
     assert [float(r[0]) for r in report.tables["ltca-table-short"][1:]] == list(case.torques("short"))

@@ -43,7 +43,7 @@ def test_sweep_tangent_mesh_stiffness(tmp_path):
             "--no-figures", "--out", str(out))
     assert p.returncode == 0, p.stderr
     assert "tangent stiffness" in p.stdout
-    folder = out / "yuan2018" / "sweep-short-linear-tangent"  # its own run folder: a secant sweep's results stay beside it
+    folder = out / "yuan2018" / "sweep-short-linear-tangent"  # its own run folder: a secant sweep's stays beside it
     assert json.loads((folder / "run.json").read_text())["mesh_stiffness"] == "tangent"
     with xr.open_dataset(folder / "sweep.nc", engine="h5netcdf") as ds:
         assert ds.attrs["mesh_stiffness_model"] == "tangent"

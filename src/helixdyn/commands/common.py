@@ -31,6 +31,18 @@ def add_dask_arguments(parser, default_workers: str) -> None:
                         help="address of an existing Dask scheduler (tcp://host:8786)")
 
 
+#: what ``--workers`` does when it is not given, in every command that has it (`auto_workers`)
+WORKERS_DEFAULT = "one per core when the work takes more than 20 s in one process, else 1"
+
+
+def auto_workers(serial_seconds: float) -> int:
+    """The default of ``--workers`` (`WORKERS_DEFAULT`): a local cluster (~3 s to start) only for work that takes
+    longer than `helixdyn.tolerance.study.AUTO_PARALLEL_SECONDS` in one process."""
+    from ..dynamics.parallel import default_workers
+    from ..tolerance.study import AUTO_PARALLEL_SECONDS
+    return default_workers() if serial_seconds > AUTO_PARALLEL_SECONDS else 1
+
+
 def add_budget_arguments(parser) -> None:
     """Add ``--max-time``, ``--max-memory`` and ``--estimate`` (see `helixdyn.budget`)."""
     from ..budget import DEFAULT_MAX_TIME, MEMORY_SHARE, format_duration

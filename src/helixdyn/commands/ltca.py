@@ -17,6 +17,9 @@ from .common import (
     torque_values,
 )
 
+#: the laws of ``--local-contact`` (`helixdyn.contact.local.LAWS`, not imported: the parser stays light)
+LOCAL_CONTACT_LAWS = ("palmgren", "weber", "lundberg")
+
 
 def register(sub) -> None:
     """Add the ``ltca`` command to the subparsers."""
@@ -28,6 +31,9 @@ def register(sub) -> None:
     p.add_argument("--torque", nargs="+", metavar="T", help="output torques [N m]")
     p.add_argument("--errors", metavar="SET", help="error set: none, short, long or any set of the case")
     p.add_argument("--compliance", choices=("analytic", "fe"), help="global compliance model")
+    p.add_argument("--local-contact", choices=LOCAL_CONTACT_LAWS, metavar="LAW",
+                   help="local contact law: palmgren, weber or lundberg (default: the case's ltca.local_contact; "
+                        "docs/ltca.md recommends weber with --compliance fe)")
     p.add_argument("--positions", type=int, metavar="N", help="positions per mesh period")
     p.add_argument("--points", type=int, metavar="N", help="points per full-width contact line")
     p.add_argument("--cycle", metavar="CYCLE",
@@ -53,6 +59,8 @@ def run_name(errors: str, model, coupled: bool = False) -> str:
     parts = ["ltca", errors, model.compliance]
     if model.compliance == "fe" and model.fe_resolution != "default":
         parts.append(model.fe_resolution)
+    if model.local_contact != "palmgren":
+        parts.append(model.local_contact)
     if str(model.cycle) != "auto":
         parts.append(f"cycle-{model.cycle}")
     if coupled:
@@ -82,6 +90,8 @@ def _run(args, figures) -> int:
             overrides[key] = getattr(args, name)
     if args.compliance:
         overrides["compliance"] = args.compliance
+    if args.local_contact:
+        overrides["local_contact"] = args.local_contact
     if args.cycle:
         overrides["cycle"] = args.cycle
     torques = torque_values(args.torque)
@@ -161,11 +171,11 @@ def file_note(pair, errors, torques, model, fields: str) -> str:
     periods = cycle_mesh_periods(pair, errors, model.cycle)
     lines = contact_grid(pair, positions(pair, model.positions_per_mesh, 1)[:1], model.points_per_line).shape[1]
     n = model.positions_per_mesh * periods
-    size = file_bytes(n, lines, model.points_per_line, len(torques), fields)
+    size = {f: file_bytes(n, lines, model.points_per_line, len(torques), f) for f in ("all", "mesh")}
     if fields == "mesh":
-        return f"ltca.nc: ~{format_bytes(size)} (mesh quantities only, --fields mesh)"
-    return (f"ltca.nc: ~{format_bytes(size)} (per-contact-point fields in single precision, compressed; --fields "
-            f"mesh leaves them out: ~{format_bytes(file_bytes(n, lines, model.points_per_line, len(torques), 'mesh'))})")
+        return f"ltca.nc: ~{format_bytes(size['mesh'])} (mesh quantities only, --fields mesh)"
+    return (f"ltca.nc: ~{format_bytes(size['all'])} (per-contact-point fields in single precision, compressed; "
+            f"--fields mesh leaves them out: ~{format_bytes(size['mesh'])})")
 
 
 #: the coupled LTCA's cost over the uncoupled one's, for the estimate (bench/bench_deflection.py: 1.7-2.1)

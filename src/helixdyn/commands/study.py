@@ -5,6 +5,7 @@ import shlex
 import time
 
 from .common import (
+    WORKERS_DEFAULT,
     add_budget_arguments,
     add_case_argument,
     add_out_argument,
@@ -49,8 +50,8 @@ def register(sub) -> None:
     p.add_argument("--sweep-errors", metavar="SET",
                    help="error set of the sweep (default: the case's [dynamics] sweep_errors, else [ltca] errors)")
     p.add_argument("--positions", type=int, metavar="N", help="LTCA positions per mesh period (default: the case's)")
-    p.add_argument("--workers", type=int, default=1, metavar="N",
-                   help="sweep worker processes (default 1: in this process)")
+    p.add_argument("--workers", type=int, default=None, metavar="N",
+                   help=f"sweep worker processes; 1: in this process (default: {WORKERS_DEFAULT})")
     p.add_argument("--grade", type=int, default=6, help="ISO 1328-1 grade of the tolerance table and the tolerance "
                                                          "study (default 6)")
     p.add_argument("--tolerance-samples", type=int, default=None, metavar="N",
@@ -94,7 +95,7 @@ def reproduce(args, folder) -> str:
                         ("--dynamics-torque", args.dynamics_torque), ("--dynamics-errors", args.dynamics_errors),
                         ("--sweep-speed-rpm", args.sweep_speed_rpm), ("--sweep-torque", args.sweep_torque),
                         ("--sweep-errors", args.sweep_errors), ("--positions", args.positions),
-                        ("--workers", None if args.workers == 1 else args.workers),
+                        ("--workers", args.workers),
                         ("--grade", None if args.grade == 6 else args.grade),
                         ("--tolerance-samples", args.tolerance_samples)):
         if value is None:
@@ -127,7 +128,7 @@ def run(args) -> int:
         dynamics_errors=args.dynamics_errors, sweep_errors=args.sweep_errors, speed_rpm=args.speed_rpm,
         sweep_speeds=_speeds(args.sweep_speed_rpm) if args.sweep_speed_rpm else None,
         sweep_torques=tuple(args.sweep_torque) if args.sweep_torque else None,
-        positions_per_mesh=args.positions, workers=args.workers, grade=args.grade,
+        positions_per_mesh=args.positions, workers=1 if args.workers is None else args.workers, grade=args.grade,
         **({} if args.tolerance_samples is None else {"tolerance_samples": args.tolerance_samples}))
     if args.dynamics_torque:
         from dataclasses import replace
@@ -145,6 +146,14 @@ def run(args) -> int:
             if exc.field in ("errors", "ltca.errors") and args.errors:
                 raise CaseError("--errors", str(exc).split(": ", 1)[-1]) from None
             raise
+    if args.workers is None:  # the sweep's default, from its cost in one process
+        from dataclasses import replace
+
+        from ..budget import sweep_cost
+        from .common import auto_workers
+        start, stop, step = options.sweep_speeds
+        serial = sweep_cost(case, int((stop - start) / step + 1e-9) + 1, len(options.sweep_torques)).seconds
+        options = replace(options, workers=auto_workers(serial))
     chosen = _chosen(case, args, options)
     folder = out_dir(args, case, RUN_NAME)
     command = reproduce(args, args.out or "results")

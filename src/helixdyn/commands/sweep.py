@@ -2,10 +2,12 @@
 from __future__ import annotations
 
 from .common import (
+    WORKERS_DEFAULT,
     add_budget_arguments,
     add_case_argument,
     add_dask_arguments,
     add_out_argument,
+    auto_workers,
     csv_text,
     jsonable,
     measured_gears,
@@ -43,7 +45,7 @@ def register(sub) -> None:
     p.add_argument("--mesh-stiffness", choices=("secant", "tangent"), default="secant",
                    help="linear mesh: the paper's secant k_m, e_m (default) or the tangent k_t = dW/d(delta) of "
                         "the LTCA force-approach relation at the load, the linearisation of the nonlinear mesh")
-    add_dask_arguments(p, "one per core")
+    add_dask_arguments(p, WORKERS_DEFAULT)
     p.add_argument("--no-error-estimate", action="store_true",
                    help="skip the numerical error estimates (the sweep then takes about half as long)")
     p.add_argument("--no-figures", action="store_true", help="write sweep.nc only")
@@ -80,7 +82,6 @@ def run_name(errors: str, mesh: str, mesh_stiffness: str = "secant") -> str:
 def run(args) -> int:
     """Run ``helixdyn sweep`` with parsed arguments; returns the exit code."""
     from ..case import load_case
-    from ..dynamics.parallel import default_workers
     from ..dynamics.sweep import run_sweep, speed_grid
     from ..errors import CaseError, renamed
     from ..run_defaults import choose_errors, choose_speeds, choose_torques, describe_choices, torque_text
@@ -91,7 +92,6 @@ def run(args) -> int:
     if args.workers is not None and not 1 <= args.workers <= MAX_WORKERS:
         raise CaseError("--workers", f"must be 1 .. {MAX_WORKERS} (a local cluster beyond the cores only "
                                      f"competes for them), got {args.workers}")
-    workers = args.workers if args.workers is not None else default_workers()
     case = load_case(args.case)
     with renamed({"errors": "--errors"}):
         errors, why_errors = choose_errors(case, args.errors, sweep=True)  # validates the name before any work
@@ -105,13 +105,15 @@ def run(args) -> int:
     chosen = describe_choices("sweep", {
         "errors": (errors, why_errors), "torques": (torque_text(torques), why_torques),
         "speeds": (f"{speeds[0]:g}..{speeds[-1]:g} r/min ({speeds.size} points)", why_speeds)})
+    from ..budget import sweep_cost
+    workers = args.workers if args.workers is not None else auto_workers(
+        sweep_cost(case, speeds.size, len(torques), args.mesh, 1).seconds)
     folder = out_dir(args, case, run_name(errors, args.mesh, args.mesh_stiffness))
     manifest = {"command": "sweep", "case": case.name, "case_source": case.source, "errors": errors,
                 "mesh": args.mesh, "mesh_stiffness": args.mesh_stiffness,
                 "speed_rpm": {"start": float(speeds[0]), "stop": float(speeds[-1]), "count": int(speeds.size)},
                 "torques_Nm": torques, "workers": workers, "scheduler": args.scheduler,
                 "chosen_from_case": chosen, **measured_gears(case, errors)}
-    from ..budget import sweep_cost
     from .common import ltca_estimate
     estimate = ltca_estimate(case, torques, errors) + sweep_cost(case, speeds.size, len(torques), args.mesh, workers)
     with run_output(folder, args, manifest, estimate, chosen) as out:  # checked and locked before the sweep

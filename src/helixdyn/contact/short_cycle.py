@@ -19,9 +19,9 @@ def short_cycle_check(pair, errors, torques, model) -> dict | None:
     """``{"periods", "full_periods", "sampled", "change"}`` — the model's cycle and the errors' period in mesh
     periods, the positions sampled and per torque the relative change of the mean k_m (short over full,
     minus 1) — or None when the model's cycle covers the errors' period."""
+    from ..gear.deviations import separation
     from .grid import contact_grid, positions
     from .ltca import cycle_mesh_periods, mesh_force, model_compliance
-    from ..gear.deviations import separation
     from .positions import PositionBuilder, solve_positions
 
     periods = cycle_mesh_periods(pair, errors, model.cycle)
