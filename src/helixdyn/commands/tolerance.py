@@ -179,16 +179,20 @@ def run(args) -> int:
         ds.attrs["case"] = case.name
         ds.attrs["citation"] = case.citation or ""
         rows = study.summary()
-        _print(study, rows)
+        interval = study.sensitivity_interval() if args.samples >= 4 and study.features() else None
+        _print(study, rows, interval)
         out.manifest["mesh_periods"] = int(ds.attrs["mesh_periods"])
         out.manifest["workers"] = jsonable(ds.attrs["workers"])
         out.write_dataset(ds, "tolerance.nc")
         out.write_text("samples.csv", study.to_pandas().to_csv(index=False, float_format="%.6g"))
         out.write_text("summary.csv", csv_text(rows))
         names = []
-        if args.samples >= 4 and study.features():
-            share = study.sensitivity()
-            out.write_text("sensitivity.csv", share.to_dataframe(name="variance_share").reset_index()
+        if interval is not None:
+            table = interval[["share", "share_low", "share_high"]].to_dataframe().reset_index()
+            table = table.rename(columns={"share": "variance_share", "share_low": f"low_{interval.level:.0%}",
+                                          "share_high": f"high_{interval.level:.0%}"})
+            stable = interval.stable_samples.to_dataframe().reset_index()
+            out.write_text("sensitivity.csv", table.merge(stable, on=["output", "torque"])
                            .to_csv(index=False, float_format="%.4f"))
             names.append("sensitivity.csv")
         if not args.no_figures:
@@ -226,7 +230,9 @@ def _measured(case, name: str, keep: str | None, tolerances):
     return design, replace(tolerances, **{keep: GearTolerances()})
 
 
-def _print(study, rows) -> None:
+def _print(study, rows, interval=None) -> None:
+    import numpy as np
+
     ds = study.dataset
     a = ds.attrs
     grades = "/".join(str(a[f"{g}_grade"]) if a[f"{g}_grade"] >= 0 else "measured" for g in ("pinion", "wheel"))
@@ -250,11 +256,21 @@ def _print(study, rows) -> None:
                       "error-free": r["error-free"] * f, "mean": r["mean"] * f, "p5": r["p5"] * f,
                       "p50": r["p50"] * f, "p95": r["p95"] * f, "max": r["max"] * f})
     print_table(table)
-    if a["samples"] >= 4 and study.features():
-        share = study.sensitivity().sel(output="lste_peak_to_peak")
+    if interval is not None:
         t0 = float(ds.torque.values[0])
-        top = share.sel(torque=t0).to_series().sort_values(ascending=False)
+        d = interval.sel(output="lste_peak_to_peak", torque=t0)
+        top = d.share.to_series().sort_values(ascending=False)
         top = top[top > 0].head(4)
         if len(top):
-            print(f"largest shares of the PPTE variance at {t0:g} N m: "
-                  + ", ".join(f"{k.replace('_', ' ')} {v:.2f}" for k, v in top.items()))
+            print(f"largest shares of the PPTE variance at {t0:g} N m ({interval.level:.0%} bootstrap intervals): "
+                  + ", ".join(f"{k.replace('_', ' ')} {v:.2f} ({float(d.share_low.sel(input=k)):.2f}-"
+                              f"{float(d.share_high.sel(input=k)):.2f})" for k, v in top.items()))
+            need = float(d.stable_samples)
+            n = interval.samples
+            if all(float(d.share_low.sel(input=k)) <= 0 for k in top.index):
+                print(f"  no drawn value stands out alone: every interval reaches 0 (the variance comes from many "
+                      f"deviations together or from their interactions)")
+            verdict = "stable" if need <= n else (
+                f"not stable: about {need:.0f} samples would make it so" if np.isfinite(need)
+                else "not stable: two leading shares are equal")
+            print(f"ranking of the three largest shares with {n} samples: {verdict} (--samples)")

@@ -151,20 +151,58 @@ class ToleranceStudy:
             raise InputError("bins", f"must be between 2 and {n // 2} for {n} samples, got {b}")
         floor = (b - 1) / (n - 1)
         targets = list(self.targets())
-        share = np.zeros((len(targets), len(feats), ds.sizes["torque"]))
-        for j, x in enumerate(feats.values()):
-            groups = np.array_split(np.argsort(x, kind="stable"), b)
-            for i, (_, _, _, y, _) in enumerate(targets):
-                total = ((y - y.mean(axis=0)) ** 2).sum(axis=0)
-                between = sum(g.size * (y[g].mean(axis=0) - y.mean(axis=0)) ** 2 for g in groups)
-                eta2 = np.divide(between, total, out=np.zeros_like(total), where=total > 0)
-                share[i, j] = np.clip((eta2 - floor) / (1 - floor), 0.0, 1.0)
+        share = variance_shares(list(feats.values()), [t[3] for t in targets], b)
         return xr.DataArray(share, dims=("output", "input", "torque"),
                             coords={"output": [t[0] for t in targets], "input": list(feats),
                                     "torque": ds.torque.values},
                             attrs={"units": "1", "long_name": "first-order variance share (bias-corrected "
                                                               "correlation ratio)", "noise_floor": floor,
                                    "bins": b})
+
+    def sensitivity_interval(self, resamples: int = 200, level: float = 0.9, seed: int = 0, bins=None):
+        """The variance shares (`sensitivity`) with bootstrap confidence intervals, and the samples a stable
+        ranking needs.
+
+        The samples are drawn again with replacement `resamples` times and the shares recomputed; the interval
+        holds the central `level` of them. The ranking of the three largest shares (per output and torque) is
+        stable when each one's lead over the next is larger than z(`level`) times its bootstrap spread; the
+        spread falls as 1/√N, so ``stable_samples`` = N (z·spread / lead)² of the closest pair (at least N when
+        the ranking is stable already; inf when two leads are equal).
+
+        Returns
+        -------
+        xarray.Dataset
+            ``share``, ``share_low``, ``share_high`` (output, input, torque) and ``stable_samples`` (output,
+            torque); attributes ``resamples``, ``level``, ``samples``.
+        """
+        import xarray as xr
+        from scipy.stats import norm
+        point = self.sensitivity(bins)
+        b = point.attrs["bins"]
+        feats, targets = list(self.features().values()), [t[3] for t in self.targets()]
+        n = self.dataset.sizes["sample"]
+        rng = np.random.default_rng(seed)
+        draws = np.empty((resamples,) + point.shape)
+        for r in range(resamples):
+            idx = rng.integers(0, n, n)
+            draws[r] = variance_shares([x[idx] for x in feats], [y[idx] for y in targets], b)
+        tail = (1 - level) / 2
+        low, high = np.quantile(draws, tail, axis=0), np.quantile(draws, 1 - tail, axis=0)
+        z = float(norm.ppf(1 - tail))
+        share = point.values
+        stable = np.full((share.shape[0], share.shape[2]), float(n))
+        for i in range(share.shape[0]):
+            for k in range(share.shape[2]):
+                order = np.argsort(-share[i, :, k])[:3]
+                for a, c in zip(order, order[1:]):
+                    lead = share[i, a, k] - share[i, c, k]
+                    spread = np.std(draws[:, i, a, k] - draws[:, i, c, k])
+                    need = np.inf if lead <= 0 else n * (z * spread / lead) ** 2
+                    stable[i, k] = max(stable[i, k], need)
+        dims = ("output", "input", "torque")
+        return xr.Dataset({"share": point, "share_low": (dims, low), "share_high": (dims, high),
+                           "stable_samples": (("output", "torque"), np.ceil(stable))},
+                          attrs={"resamples": resamples, "level": level, "samples": n})
 
     def to_pandas(self):
         """One row per sample and torque: the drawn scalar values [m] and the outputs (SI units in the column
@@ -205,6 +243,22 @@ class ToleranceStudy:
         figure."""
         from ..plots import plot_tolerance_study
         return plot_tolerance_study(self, output, torque, speed)
+
+
+def variance_shares(features, outputs, bins: int):
+    """The bias-corrected correlation ratios (`ToleranceStudy.sensitivity`) of each output (sample, torque) on each
+    drawn value (sample,): an array (output, input, torque)."""
+    n = len(features[0])
+    floor = (bins - 1) / (n - 1)
+    share = np.zeros((len(outputs), len(features), outputs[0].shape[1]))
+    for j, x in enumerate(features):
+        groups = np.array_split(np.argsort(x, kind="stable"), bins)
+        for i, y in enumerate(outputs):
+            total = ((y - y.mean(axis=0)) ** 2).sum(axis=0)
+            between = sum(g.size * (y[g].mean(axis=0) - y.mean(axis=0)) ** 2 for g in groups)
+            eta2 = np.divide(between, total, out=np.zeros_like(total), where=total > 0)
+            share[i, j] = np.clip((eta2 - floor) / (1 - floor), 0.0, 1.0)
+    return share
 
 
 __all__ = ["ToleranceStudy", "OUTPUTS", "DYNAMIC_OUTPUTS", "FEATURES", "target_label"]
