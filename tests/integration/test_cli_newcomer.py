@@ -85,8 +85,8 @@ def test_no_stale_figures_after_no_figures_run(tmp_path):
 def test_static_then_modes_keep_their_own_run_json(tmp_path):
     assert run("static", TEXTBOOK, "--torque", "150", "--out", str(tmp_path)).returncode == 0
     assert run("modes", TEXTBOOK, "--modes", "4", "--no-figures", "--out", str(tmp_path)).returncode == 0
-    static = json.loads((tmp_path / "yuan2018" / "static" / "run.json").read_text())
-    modes = json.loads((tmp_path / "yuan2018" / "modes" / "run.json").read_text())
+    static = json.loads((tmp_path / "textbook_spur_rotor" / "static" / "run.json").read_text())
+    modes = json.loads((tmp_path / "textbook_spur_rotor" / "modes" / "run.json").read_text())
     assert static["files"] == ["static.nc"] and static["torque_Nm"] == 150.0
     assert modes["files"] == ["modes.nc"] and modes["modes"] == 4
     assert modes["mesh_stiffness_source"] == "given" and modes["mesh_stiffness_N_per_m"] == 4e8
@@ -111,7 +111,7 @@ def test_two_concurrent_runs_into_one_folder_do_not_both_succeed(tmp_path):
 
 def test_stale_lock_of_a_dead_run_is_taken_over(tmp_path):
     folder = tmp_path / "yuan2018" / "ltca-short-analytic"
-    folder.mkdir()
+    folder.mkdir(parents=True)
     dead = subprocess.Popen([sys.executable, "-c", "pass"])
     dead.wait()
     (folder / ".helixdyn.lock").write_text(json.dumps({"pid": dead.pid, "host": os.uname().nodename}))

@@ -168,7 +168,8 @@ def test_cli_prints_the_estimate_first_when_not_a_terminal(tmp_path):
                            "--positions", "8", "--points", "12", "--no-figures", "--out", str(tmp_path / "o")],
                           capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stderr
-    first, second = proc.stdout.splitlines()[:2]  # the run's budget (helixdyn.budget), then the sampled estimate
+    size, first, second = proc.stdout.splitlines()[:3]  # the file's size, the run's budget (helixdyn.budget),
+    assert size.startswith("ltca.nc: ~")  # then the sampled estimate
     assert first.startswith("estimate: ~") and "LTCA: 16 positions (2 mesh periods) x 3 torques" in first
     assert second.startswith("LTCA: 16 positions (2 mesh periods) x 3 torques = 48 contact solves, expected ~")
     proc = subprocess.run([sys.executable, "-m", "helixdyn.cli", "ltca", "--cycle", "hunted"],
