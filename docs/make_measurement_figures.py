@@ -29,7 +29,7 @@ def _markdown(rows: list[dict], formats: dict | None = None) -> str:
 
 def reference() -> str:
     """The header tables, the data files' columns and the case file's measurement keys."""
-    from helixdyn.case import MEASUREMENT
+    from helixdyn.case_deviations import MEASUREMENT
     from helixdyn.measurement.header import describe_header
     from helixdyn.measurement.tables import COLUMNS, KINDS
     from helixdyn.schema import describe

@@ -141,6 +141,6 @@ def test_run_ltca_without_a_case_gives_the_case_numbers():
 
 
 def test_case_file_reference_is_generated_from_the_schema():
-    from helixdyn.case import schema_markdown
+    from helixdyn.case_doc import schema_markdown
     doc = (Path(__file__).resolve().parents[2] / "docs" / "case-file.md").read_text(encoding="utf-8")
-    assert doc.strip() == schema_markdown().strip(), "regenerate: python -m helixdyn.case > docs/case-file.md"
+    assert doc.strip() == schema_markdown().strip(), "regenerate: python -m helixdyn.case_doc > docs/case-file.md"

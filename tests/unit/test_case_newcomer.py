@@ -6,7 +6,9 @@ from pathlib import Path
 
 import pytest
 
-from helixdyn.case import GEAR_ERRORS, parse_case, schema_markdown
+from helixdyn.case import parse_case
+from helixdyn.case_deviations import GEAR_ERRORS
+from helixdyn.case_doc import schema_markdown
 from helixdyn.errors import CaseError
 from helixdyn.gear.iso1328 import DEVIATION_TOLERANCES, tolerances_1995
 
@@ -30,7 +32,7 @@ def test_missing_hands_on_a_helical_pair_name_the_key_not_invented_values():
 
 def test_reference_is_generated_and_documents_system_and_shapes():
     text = (ROOT / "docs" / "case-file.md").read_text(encoding="utf-8")
-    assert text.strip() == schema_markdown().strip(), "regenerate: python -m helixdyn.case > docs/case-file.md"
+    assert text.strip() == schema_markdown().strip(), "regenerate: python -m helixdyn.case_doc > docs/case-file.md"
     from helixdyn.system import case_schema as sy
     for spec in (sy.SYSTEM, sy.SHAFT, sy.SEGMENT, sy.BEARING, sy.GEAR_BLANK, sy.MESH, sy.POWER, sy.DAMPING):
         for key in spec:

@@ -268,8 +268,8 @@ def _print(study, rows, interval=None) -> None:
             need = float(d.stable_samples)
             n = interval.samples
             if all(float(d.share_low.sel(input=k)) <= 0 for k in top.index):
-                print(f"  no drawn value stands out alone: every interval reaches 0 (the variance comes from many "
-                      f"deviations together or from their interactions)")
+                print("  no drawn value stands out alone: every interval reaches 0 (the variance comes from many "
+                      "deviations together or from their interactions)")
             verdict = "stable" if need <= n else (
                 f"not stable: about {need:.0f} samples would make it so" if np.isfinite(need)
                 else "not stable: two leading shares are equal")
