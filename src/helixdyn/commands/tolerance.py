@@ -82,22 +82,44 @@ def run_name(model, measured: str | None = None) -> str:
 
 
 def run(args) -> int:
-    """Run ``helixdyn tolerance`` with parsed arguments; returns the exit code."""
+    """Run ``helixdyn tolerance`` with parsed arguments; returns the exit code. The steps: the inputs
+    (`_inputs`: torques, model, tolerances, design), the checks of the counts, the study (`_solve`) and the
+    files (`_write`)."""
     from ..case import load_case
-    from ..errors import CaseError, renamed
-    from ..gear.deviations import ErrorSet
-    from ..tolerance import ToleranceModel, run_tolerance_study
-    from .progress import progress_bar
 
     case = load_case(args.case)
-    torques = torque_values(args.torque)
-    overrides = {}
-    for name, key in (("positions", "positions_per_mesh"), ("points", "points_per_line"),
-                      ("compliance", "compliance")):
-        if getattr(args, name) is not None:
-            overrides[key] = getattr(args, name)
+    pair, torques, model, tolerances, design = _inputs(case, args)
+    _check_counts(args)
+    folder = out_dir(args, case, run_name(tolerances, args.measured))
+    manifest = {"command": "tolerance", "case": case.name, "case_source": case.source, "samples": args.samples,
+                "seed": args.seed, "torques_Nm": list(torques), "tolerances": tolerances.attrs(),
+                "model": model.attrs(), "scheduler": args.scheduler, **measured_gears(case, design)}
+    from ..budget import dynamics_cost, tolerance_cost
+    estimate = tolerance_cost(pair, model, tolerances, len(torques), args.samples,
+                              workers=args.workers or 2, design=design)
+    if args.speed_rpm:
+        estimate = estimate + dynamics_cost(case, [0.0] * (args.samples * len(torques) * len(args.speed_rpm)))
+    with run_output(folder, args, manifest, estimate) as out:
+        study = _solve(case, args, pair, torques, model, tolerances, design)
+        names = _write(out, study, args, case)
+    print(f"results written to {folder}/ (tolerance.nc, samples.csv, summary.csv"
+          + (f", {', '.join(names)}" if names else "") + ")")
+    return 0
+
+
+def _inputs(case, args):
+    """``(pair, torques, model, tolerances, design)`` of the options, each checked (errors name the option)."""
+    from ..errors import CaseError, renamed
+    from ..gear.deviations import ErrorSet
+    from ..tolerance import ToleranceModel
+
+    overrides = {key: getattr(args, name) for name, key in (("positions", "positions_per_mesh"),
+                                                             ("points", "points_per_line"),
+                                                             ("compliance", "compliance"))
+                 if getattr(args, name) is not None}
     with renamed({"positions_per_mesh": "--positions", "points_per_line": "--points"}):
-        pair, _, torques, model = case.ltca_inputs(torques=torques, errors=ErrorSet(), **overrides)
+        pair, _, torques, model = case.ltca_inputs(torques=torque_values(args.torque), errors=ErrorSet(),
+                                                   **overrides)
     pinion = args.grade if args.pinion_grade is None else args.pinion_grade
     wheel = args.grade if args.wheel_grade is None else args.wheel_grade
     for value, flag in ((pinion, "--pinion-grade" if args.pinion_grade is not None else "--grade"),
@@ -126,6 +148,12 @@ def run(args) -> int:
         design, tolerances = _measured(case, args.measured, args.keep, tolerances)
     elif args.keep:
         raise CaseError("--keep", "names the measured gear of --measured SET; give --measured too")
+    return pair, torques, model, tolerances, design
+
+
+def _check_counts(args) -> None:
+    """--samples, --seed, --workers and --speed-rpm in range (a one-line `CaseError` naming the option)."""
+    from ..errors import CaseError
     if not 1 <= args.samples <= MAX_SAMPLES:
         raise CaseError("--samples", f"must be a whole number 1 .. {MAX_SAMPLES}, got {args.samples}")
     if not 0 <= args.seed < 2**63:
@@ -135,75 +163,76 @@ def run(args) -> int:
     if args.speed_rpm:
         from ..errors import positive_values
         positive_values("--speed-rpm", args.speed_rpm, "r/min", "speeds")
-    folder = out_dir(args, case, run_name(tolerances, args.measured))
-    manifest = {"command": "tolerance", "case": case.name, "case_source": case.source, "samples": args.samples,
-                "seed": args.seed, "torques_Nm": list(torques), "tolerances": tolerances.attrs(),
-                "model": model.attrs(), "scheduler": args.scheduler, **measured_gears(case, design)}
-    from ..budget import dynamics_cost, tolerance_cost
-    estimate = tolerance_cost(pair, model, tolerances, len(torques), args.samples,
-                              workers=args.workers or 2, design=design)
-    if args.speed_rpm:
-        estimate = estimate + dynamics_cost(case, [0.0] * (args.samples * len(torques) * len(args.speed_rpm)))
-    with run_output(folder, args, manifest, estimate) as out:
-        import warnings
 
-        from ..gear.load import load_warnings
-        for message in load_warnings(pair, torques):
-            warnings.warn(message, stacklevel=1)
-        from ..tolerance.study import study_cycle
-        periods = study_cycle(pair, tolerances, model, design)
-        print(f"helixdyn tolerance: {periods} mesh period(s) x {model.positions_per_mesh} positions per sample; "
-              f"building the contact grid and solving the first sample for the estimate ...", flush=True)
 
-        def announce(e):
-            workers = e["workers"]
-            on = "a Dask scheduler" if workers == "scheduler" else \
-                f"{workers} process{'es' if workers != 1 else ''}"
-            print(f"helixdyn tolerance: {e['samples']} samples x {len(torques)} torque(s), "
-                  f"{e['positions']} positions each ({e['mesh_periods']} mesh periods); "
-                  f"{e['seconds_per_sample']:.2f} s per sample, about {e['seconds']:.0f} s on {on}", flush=True)
+def _solve(case, args, pair, torques, model, tolerances, design):
+    """The tolerance study of the options, with its announcements and a progress bar."""
+    import warnings
 
-        try:
-            with progress_bar("tolerance", unit="sample") as bar:
-                study = run_tolerance_study(case, tolerances, torques, args.samples, model=model, seed=args.seed,
-                                            workers="auto" if args.workers is None else args.workers,
-                                            scheduler=args.scheduler, progress=bar, announce=announce,
-                                            design=design,
-                                            speeds_rpm=args.speed_rpm)
-        except CaseError as exc:
-            if exc.field in ("workers", "scheduler", "speeds_rpm", "speed_rpm"):
-                flag = "--speed-rpm" if exc.field.startswith("speed") else f"--{exc.field}"
-                raise CaseError(flag, str(exc).split(": ", 1)[-1]) from None
-            raise
-        ds = study.dataset
-        ds.attrs["case"] = case.name
-        ds.attrs["citation"] = case.citation or ""
-        rows = study.summary()
-        interval = study.sensitivity_interval() if args.samples >= 4 and study.features() else None
-        _print(study, rows, interval)
-        out.manifest["mesh_periods"] = int(ds.attrs["mesh_periods"])
-        out.manifest["workers"] = jsonable(ds.attrs["workers"])
-        out.write_dataset(ds, "tolerance.nc")
-        out.write_text("samples.csv", study.to_pandas().to_csv(index=False, float_format="%.6g"))
-        out.write_text("summary.csv", csv_text(rows))
-        names = []
-        if interval is not None:
-            table = interval[["share", "share_low", "share_high"]].to_dataframe().reset_index()
-            table = table.rename(columns={"share": "variance_share", "share_low": f"low_{interval.level:.0%}",
-                                          "share_high": f"high_{interval.level:.0%}"})
-            stable = interval.stable_samples.to_dataframe().reset_index()
-            out.write_text("sensitivity.csv", table.merge(stable, on=["output", "torque"])
-                           .to_csv(index=False, float_format="%.4f"))
-            names.append("sensitivity.csv")
-        if not args.no_figures:
-            from .common import write_figures
-            shown = ("lste_peak_to_peak", "lste_mesh_peak_to_peak", "face_load_factor") + \
-                (("rms_dte",) if args.speed_rpm else ())
-            figs = [(f"{name}.png", study.plot(name)) for name in shown]
-            names += write_figures(out, figs)
-    print(f"results written to {folder}/ (tolerance.nc, samples.csv, summary.csv"
-          + (f", {', '.join(names)}" if names else "") + ")")
-    return 0
+    from ..errors import CaseError
+    from ..gear.load import load_warnings
+    from ..tolerance import run_tolerance_study
+    from .progress import progress_bar
+    for message in load_warnings(pair, torques):
+        warnings.warn(message, stacklevel=1)
+    from ..tolerance.study import study_cycle
+    periods = study_cycle(pair, tolerances, model, design)
+    print(f"helixdyn tolerance: {periods} mesh period(s) x {model.positions_per_mesh} positions per sample; "
+          f"building the contact grid and solving the first sample for the estimate ...", flush=True)
+
+    def announce(e):
+        workers = e["workers"]
+        on = "a Dask scheduler" if workers == "scheduler" else \
+            f"{workers} process{'es' if workers != 1 else ''}"
+        print(f"helixdyn tolerance: {e['samples']} samples x {len(torques)} torque(s), "
+              f"{e['positions']} positions each ({e['mesh_periods']} mesh periods); "
+              f"{e['seconds_per_sample']:.2f} s per sample, about {e['seconds']:.0f} s on {on}", flush=True)
+
+    try:
+        with progress_bar("tolerance", unit="sample") as bar:
+            study = run_tolerance_study(case, tolerances, torques, args.samples, model=model, seed=args.seed,
+                                        workers="auto" if args.workers is None else args.workers,
+                                        scheduler=args.scheduler, progress=bar, announce=announce,
+                                        design=design,
+                                        speeds_rpm=args.speed_rpm)
+    except CaseError as exc:
+        if exc.field in ("workers", "scheduler", "speeds_rpm", "speed_rpm"):
+            flag = "--speed-rpm" if exc.field.startswith("speed") else f"--{exc.field}"
+            raise CaseError(flag, str(exc).split(": ", 1)[-1]) from None
+        raise
+    return study
+
+
+def _write(out, study, args, case) -> list[str]:
+    """Print the study's tables and write its files into the run folder; returns the names beyond the three
+    tables."""
+    ds = study.dataset
+    ds.attrs["case"] = case.name
+    ds.attrs["citation"] = case.citation or ""
+    rows = study.summary()
+    interval = study.sensitivity_interval() if args.samples >= 4 and study.features() else None
+    _print(study, rows, interval)
+    out.manifest["mesh_periods"] = int(ds.attrs["mesh_periods"])
+    out.manifest["workers"] = jsonable(ds.attrs["workers"])
+    out.write_dataset(ds, "tolerance.nc")
+    out.write_text("samples.csv", study.to_pandas().to_csv(index=False, float_format="%.6g"))
+    out.write_text("summary.csv", csv_text(rows))
+    names = []
+    if interval is not None:
+        table = interval[["share", "share_low", "share_high"]].to_dataframe().reset_index()
+        table = table.rename(columns={"share": "variance_share", "share_low": f"low_{interval.level:.0%}",
+                                      "share_high": f"high_{interval.level:.0%}"})
+        stable = interval.stable_samples.to_dataframe().reset_index()
+        out.write_text("sensitivity.csv", table.merge(stable, on=["output", "torque"])
+                       .to_csv(index=False, float_format="%.4f"))
+        names.append("sensitivity.csv")
+    if not args.no_figures:
+        from .common import write_figures
+        shown = ("lste_peak_to_peak", "lste_mesh_peak_to_peak", "face_load_factor") + \
+            (("rms_dte",) if args.speed_rpm else ())
+        figs = [(f"{name}.png", study.plot(name)) for name in shown]
+        names += write_figures(out, figs)
+    return names
 
 
 def _measured(case, name: str, keep: str | None, tolerances):
