@@ -4,8 +4,9 @@ Coarse settings are used where a property does not need resolution; each fixture
 
 The suite has its own result cache: ``HELIXDYN_CACHE`` is set, before any test runs, to a temporary folder that
 every test and every command it starts (they inherit the environment) uses and that is removed at the end, so the
-suite never reads or writes the user's ``~/.cache/helixdyn`` (or their own ``$HELIXDYN_CACHE``). The session
-fails if that folder changed anyway.
+suite never reads or writes the user's ``~/.cache/helixdyn`` (or their own ``$HELIXDYN_CACHE``). If that folder
+changed while the suite ran the session says so (a warning, not a failure: another program on the machine may have
+written it; tests/integration/test_cache_isolation.py is the test).
 """
 import os
 import shutil
@@ -35,11 +36,12 @@ USER_CACHE_AT_START = cache_state(USER_CACHE)
 
 
 def pytest_sessionfinish(session, exitstatus):
-    """Remove the suite's cache; fail the session if the user's cache changed while it ran."""
+    """Remove the suite's cache; say so if the user's cache changed while the suite ran."""
     shutil.rmtree(SUITE_CACHE, ignore_errors=True)
     if cache_state(USER_CACHE) != USER_CACHE_AT_START:
-        session.config.get_terminal_writer().line(f"ERROR: the test suite changed {USER_CACHE}", red=True)
-        session.exitstatus = pytest.ExitCode.TESTS_FAILED
+        session.config.get_terminal_writer().line(
+            f"WARNING: {USER_CACHE} changed while the tests ran (the suite's own cache was {SUITE_CACHE}: another "
+            f"program, or a test that bypassed it)", yellow=True)
 
 
 #: short-term torque list of the paper (Figs. 5-7) and the long-term list (Figs. 11-13, 15)
