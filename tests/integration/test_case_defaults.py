@@ -66,3 +66,20 @@ def test_sweep_and_dynamics_of_a_new_users_case_run_with_its_defaults_and_say_so
     assert "from the case" not in capsys.readouterr().out  # every value given: nothing to say
     assert main(["sweep", "my_case.toml", "--errors", "short", "--estimate"]) == 2
     assert "--errors" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("command", ["ltca", "dynamics", "sweep", "static", "modes", "tolerance", "study"])
+def test_the_automotive_case_runs_every_command_with_its_own_defaults(command, capsys):
+    """The second built-in example (z 31/67, grade 6 on both gears, a hunting cycle) through every command with
+    its own defaults: each resolves them from the case and prints its estimate (the runs themselves: minutes)."""
+    assert main([command, "automotive", "--estimate"]) == 0
+    out = capsys.readouterr().out
+    assert "estimate: ~" in out
+    if command in ("dynamics", "sweep", "study"):
+        assert "from the case:" in out and "[dynamics]" in out
+
+
+def test_the_automotive_case_iso_table(capsys):
+    assert main(["iso", "automotive"]) == 0
+    out = capsys.readouterr().out
+    assert "single_pitch_um" in out and "ISO 1328-1:1995 grade 6" in out
