@@ -73,6 +73,10 @@ def envelope(x, y, bins: int):
     return x[idx], y[idx]
 
 
+#: cycles longer than this many mesh periods draw each period's range as a band and its mean as the line
+BANDED_PERIODS = 24
+
+
 def plot_curves(ds, variable: str, ax=None):
     """One curve per torque of `variable` versus pinion angle in degrees.
 
@@ -99,15 +103,24 @@ def plot_curves(ds, variable: str, ax=None):
     cmap = plt.get_cmap("viridis")
     n = ds.torque.size
     columns = int(ax.figure.dpi * ax.figure.get_figwidth())  # never more points than pixel columns
+    periods = int(ds.attrs.get("mesh_periods", 1))
+    banded = periods > BANDED_PERIODS and deg.size % periods == 0
     for i, t in enumerate(ds.torque.values):
-        x, y = envelope(deg, ds[variable].sel(torque=t).values * scale, columns)
-        ax.plot(x, y, color=cmap(i / max(n - 1, 1)), lw=1.3, label=f"{t:g} N·m")
+        y = ds[variable].sel(torque=t).values * scale
+        colour = cmap(i / max(n - 1, 1))
+        if banded:  # a long cycle: each mesh period's range as a band, its mean as the line (no solid block)
+            x, per = deg.reshape(periods, -1).mean(axis=1), y.reshape(periods, -1)
+            ax.fill_between(x, per.min(axis=1), per.max(axis=1), color=colour, alpha=0.25, lw=0)
+            ax.plot(x, per.mean(axis=1), color=colour, lw=1.3, label=f"{t:g} N·m")
+        else:
+            x, y = envelope(deg, y, columns)
+            ax.plot(x, y, color=colour, lw=1.3, label=f"{t:g} N·m")
     ax.set_xlabel("Pinion angle [deg]")
     ax.set_ylabel(label)
     ax.set_xlim(deg[0], deg[-1])
-    periods = ds.attrs.get("mesh_periods", 1)
+    band = "; band: range within each mesh period, line: its mean" if banded else ""
     ax.set_title(f"{title} — {ds.attrs.get('case', '')}, errors: {ds.attrs.get('error_set', '')}"
-                 f" ({periods} mesh period{'s' if periods != 1 else ''}; normal direction)", fontsize=10)
+                 f"\n({periods} mesh period{'s' if periods != 1 else ''}; normal direction{band})", fontsize=10)
     ax.grid(alpha=0.3)
     if fig is not None:  # outside the axes: a legend never covers a curve
         ax.legend(fontsize=8, title="output torque", title_fontsize=8, loc="upper left",
@@ -159,7 +172,9 @@ def plot_contact_pattern(ds, torque=None, variable: str = "load_intensity"):
     fig.subplots_adjust(left=0.07 if cols > 2 else 0.12, right=0.86, bottom=0.16 if rows == 1 else 0.09,
                         top=0.80 if rows == 1 else 0.88, wspace=0.12, hspace=0.25)
     for ax, t, img in zip(axes.flat, torques, images):
-        mesh = ax.pcolormesh(f_edges, r_edges, img, cmap="inferno", vmin=0, vmax=top, shading="flat")
+        # light load light, heavy load dark, never loaded grey: a light-load panel on the common scale stays
+        # readable (a map starting in black blacked it out)
+        mesh = ax.pcolormesh(f_edges, r_edges, img, cmap="YlOrRd", vmin=0, vmax=top, shading="flat")
         ax.set_title(f"{t:g} N·m", fontsize=9)
         ax.set_facecolor("#dde3ea")
     cax = fig.add_axes((0.88, axes.flat[-1].get_position().y0, 0.015,

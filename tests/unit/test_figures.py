@@ -91,3 +91,33 @@ def test_progress_uses_tqdm_on_a_terminal(monkeypatch, capsys):
         for i in range(5):
             bar(i + 1, 5)
     assert created and created[0]["total"] == 5 and created[0]["desc"] == "ltca"
+
+
+def test_a_long_cycle_draws_bands_per_mesh_period_not_a_solid_block():
+    """k_m of the 31/67 pair over 30 mesh periods: beyond `BANDED_PERIODS` mesh periods each period's range is a
+    band and its mean the line (one point per period); the band holds the curve's extremes."""
+    case = load_case("automotive").with_settings(system_deflection=False)
+    long = run_ltca(case, torques=[300], positions_per_mesh=4, points_per_line=8, cycle=30)
+    assert long.attrs["mesh_periods"] > plots.BANDED_PERIODS
+    fig = plots.plot_curves(long, "mesh_stiffness")
+    ax = fig.axes[0]
+    (line,) = ax.get_lines()
+    assert line.get_xdata().size == 30
+    band = ax.collections[0].get_paths()[0].vertices[:, 1]
+    k = long.mesh_stiffness.values * 1e-6
+    assert band.max() == pytest.approx(k.max()) and band.min() == pytest.approx(k.min())
+    plt.close(fig)
+    short = plots.plot_curves(run_ltca(case, torques=[300], positions_per_mesh=4, points_per_line=8, cycle=2),
+                              "mesh_stiffness")
+    assert not short.axes[0].collections  # a short cycle: the curve itself
+    plt.close(short)
+
+
+def test_contact_pattern_light_load_is_light():
+    """Light load maps to a light colour (not black), so a light-load panel on the common scale is readable."""
+    fig = plots.plot_contact_pattern(run_ltca(load_case("yuan2018"), torques=[100], positions_per_mesh=8,
+                                              points_per_line=12))
+    mesh = fig.axes[0].collections[0]
+    low = np.asarray(mesh.cmap(0.05)[:3])
+    assert low.mean() > 0.8  # near white at 5 % of the scale
+    plt.close(fig)
