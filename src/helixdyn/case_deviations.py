@@ -181,6 +181,8 @@ def _measured(raw, path, pair: GearPair, gear: str, folder: Path):
 
 
 def gear_errors(raw, path, spec, pair: GearPair, gear: Gear, folder: Path | None = None) -> GearErrors:
+    """The `GearErrors` of one gear's table at case-file `path` (deviations with `GEAR_ERRORS`, modifications with
+    `MODIFICATIONS` as `spec`; measurement files relative to `folder`), every size checked against the gear."""
     if raw is None:
         return GearErrors()
     if not isinstance(raw, dict):
