@@ -193,7 +193,7 @@ def _chosen(case, args, options) -> str:
                              choose_torques(case, options.dynamics_errors, args.dynamics_torque)[1]),
         "sweep errors": (options.sweep_errors, choose_errors(case, args.sweep_errors, sweep=True)[1]),
         "sweep torques": (torque_text(options.sweep_torques),
-                          choose_torques(case, options.sweep_errors, args.sweep_torque, sweep=True)[1]),
+                          choose_torques(case, options.sweep_errors, args.sweep_torque or args.torque, sweep=True)[1]),
         "sweep speeds": (f"{start:g}:{stop:g}:{step:g} r/min",
                          choose_speeds(case, _speeds(args.sweep_speed_rpm) if args.sweep_speed_rpm else None)[1])})
 

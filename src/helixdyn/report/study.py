@@ -48,8 +48,8 @@ class StudyOptions:
     sweep_speeds : (start, stop, step), optional
         Sweep grid [r/min] (default: the case's ``[dynamics].sweep_speed_rpm``, else 1000:10000:25).
     sweep_torques : sequence of float, optional
-        Sweep torques [N m] (default: the case's ``[dynamics].sweep_torques_Nm``, else the LTCA torques of the
-        sweep's error set).
+        Sweep torques [N m] (default: `torques` when given, else the case's ``[dynamics].sweep_torques_Nm``,
+        else the LTCA torques of the sweep's error set).
     positions_per_mesh : int, optional
         LTCA engagement positions per mesh period (default: the case's).
     workers : int
@@ -145,7 +145,7 @@ def check_options(case, options: StudyOptions) -> StudyOptions:
             raise CaseError(fld, str(exc).split(": ", 1)[-1]) from None
     dyn, swp = names["dynamics_errors"], names["sweep_errors"]
     dynamics_torques = choose_torques(case, dyn, options.dynamics_torques)[0]
-    sweep_torques = choose_torques(case, swp, options.sweep_torques, sweep=True)[0]
+    sweep_torques = choose_torques(case, swp, options.sweep_torques or options.torques, sweep=True)[0]
     if options.speed_rpm is not None:
         v = float(options.speed_rpm)
         if not (math.isfinite(v) and v > 0):
