@@ -3,7 +3,18 @@ per session), the sweep's operating points, the report's studies, the tolerance 
 (One file, because conftest.py files in two folders collide when both folders are named on one command line.)
 
 Coarse settings are used where a property does not need resolution; each fixture states its settings.
+
+The suite has its own result cache: ``HELIXDYN_CACHE`` is set, before any test runs, to a temporary folder that
+every test and every command it starts (they inherit the environment) uses and that is removed at the end, so the
+suite never reads or writes the user's ``~/.cache/helixdyn`` (or their own ``$HELIXDYN_CACHE``). If that folder
+changed while the suite ran the session says so (a warning, not a failure: another program on the machine may have
+written it; tests/integration/test_cache_isolation.py is the test).
 """
+import os
+import shutil
+import tempfile
+from pathlib import Path
+
 import pytest
 
 from helixdyn.case import load_case
@@ -11,6 +22,32 @@ from helixdyn.cli import main
 from helixdyn.contact.ltca import run_ltca
 from helixdyn.dynamics.run import operating_point
 from helixdyn.tolerance import ToleranceModel
+
+#: the user's cache folder (helixdyn's default), watched over the session
+USER_CACHE = Path.home() / ".cache" / "helixdyn"
+#: the suite's own cache folder
+SUITE_CACHE = Path(tempfile.mkdtemp(prefix="helixdyn-test-cache-"))
+os.environ["HELIXDYN_CACHE"] = str(SUITE_CACHE)
+
+
+def cache_state(folder: Path):
+    """Every file under `folder` with its size and modification time (None: no such folder)."""
+    if not folder.is_dir():
+        return None
+    return sorted((str(p), p.stat().st_size, p.stat().st_mtime_ns) for p in folder.rglob("*") if p.is_file())
+
+
+USER_CACHE_AT_START = cache_state(USER_CACHE)
+
+
+def pytest_sessionfinish(session, exitstatus):
+    """Remove the suite's cache; say so if the user's cache changed while the suite ran."""
+    shutil.rmtree(SUITE_CACHE, ignore_errors=True)
+    if cache_state(USER_CACHE) != USER_CACHE_AT_START:
+        session.config.get_terminal_writer().line(
+            f"WARNING: {USER_CACHE} changed while the tests ran (the suite's own cache was {SUITE_CACHE}: another "
+            f"program, or a test that bypassed it)", yellow=True)
+
 
 #: short-term torque list of the paper (Figs. 5-7) and the long-term list (Figs. 11-13, 15)
 SHORT_TORQUES = (100, 300, 500, 1000, 1500, 2000, 2500)
@@ -64,24 +101,24 @@ def ltca_table(case):
 
 # ---- the report tests: ``helixdyn study`` once per case ----------------------------------------------------
 #: a reduced yuan2018 study: both error sets at the paper's two dynamic torques, coarse LTCA and sweep grids
-QUICK_YUAN = ["--torque", "300", "2500", "--positions", "8", "--sweep-speed", "1000:10000:250"]
+QUICK_YUAN = ["--torque", "300", "2500", "--positions", "8", "--sweep-speed-rpm", "1000:10000:250"]
 #: the textbook spur rotor (no error sets, given mesh stiffness, no speed in the case)
 QUICK_TEXTBOOK = ["--torque", "100", "200", "--positions", "8", "--speed-rpm", "3000", "--dynamics-torque", "200",
-                  "--sweep-speed", "500:6000:250"]
+                  "--sweep-speed-rpm", "500:6000:250"]
 
 
 @pytest.fixture(scope="session")
 def yuan_report(tmp_path_factory):
     folder = tmp_path_factory.mktemp("study-yuan2018")
     assert main(["study", "yuan2018", "--out", str(folder), *QUICK_YUAN]) == 0
-    return folder / "study" / "report.html"
+    return folder / "yuan2018" / "study" / "report.html"
 
 
 @pytest.fixture(scope="session")
 def textbook_report(tmp_path_factory):
     folder = tmp_path_factory.mktemp("study-textbook")
     assert main(["study", "textbook_spur_rotor", "--out", str(folder), *QUICK_TEXTBOOK]) == 0
-    return folder / "study" / "report.html"
+    return folder / "textbook_spur_rotor" / "study" / "report.html"
 
 
 # ---- the tolerance-study tests ------------------------------------------------------------------------------

@@ -59,15 +59,16 @@ def defer_dask() -> None:
         utils.is_dask_collection = is_dask_collection
 
 
-def netcdf_store_bytes(ds) -> bytes:
+def netcdf_store_bytes(ds, encoding: dict | None = None) -> bytes:
     """`ds` (no dask-backed variables) as the bytes of a NetCDF4 file, built in memory through xarray's h5netcdf
-    store: the same file as ``ds.to_netcdf(engine="h5netcdf")`` without importing ``dask.distributed``."""
+    store: the same file as ``ds.to_netcdf(engine="h5netcdf", encoding=encoding)`` without importing
+    ``dask.distributed``."""
     import h5netcdf
     from xarray.backends import H5NetCDFStore
     buffer = io.BytesIO()
     store = H5NetCDFStore(h5netcdf.File(buffer, "w"), mode="w")
     try:
-        ds.dump_to_store(store)
+        ds.dump_to_store(store, encoding=encoding or {})
     finally:
         store.close()
     return buffer.getvalue()

@@ -24,9 +24,10 @@ LAYERS = {
     # 1-4 domain objects and their solvers
     "gear": 1, "measurement": 2, "contact": 2, "system": 3, "result_cache": 3, "deflection": 4,
     # 5-9 the case and what runs on it
-    "case": 5, "pipeline": 6, "dynamics": 7, "tolerance": 8, "design": 9,
+    "case": 5, "case_deviations": 5, "run_defaults": 5, "cases": 5,
+    "pipeline": 6, "dynamics": 7, "tolerance": 8, "design": 9,
     # 10-13 estimates, figures, the report and the command line
-    "budget": 10, "plots": 10, "figures": 10, "report": 11, "commands": 12, "cli": 13,
+    "budget": 10, "ltca_file": 10, "case_doc": 10, "plots": 10, "figures": 10, "report": 11, "commands": 12, "cli": 13,
 }
 #: where a result's ``.plot()`` may hand off to (lazily, inside a method named ``plot``)
 FIGURE_MODULES = ("helixdyn.plots", "helixdyn.figures")
@@ -36,8 +37,6 @@ ALLOWED_IMPORTS = {
     ("helixdyn.contact.ltca", "helixdyn.deflection.coupled_ltca"):
         "run_ltca(case) runs the coupled LTCA when the case asks: the case-level dispatch sits in the contact layer "
         "(#23 follow-up: a case-level run_ltca above contact/ and deflection/)",
-    ("helixdyn.case", "helixdyn.design.case_table"):
-        "schema_markdown documents the [design] table from case.py, below the design layer (#22 splits case.py)",
     ("helixdyn.case", "helixdyn.pipeline"):
         "Case.system builds the system model through the pipeline above it (#22 splits case.py)",
     ("helixdyn.plots", "helixdyn.tolerance.result"):
@@ -48,7 +47,6 @@ ALLOWED_LONG = {
     "helixdyn.dynamics.newmark:integrate_newmark": "Newmark/HHT-α loop, split on the speed branch (#25)",
     "helixdyn.contact.solver:solve_contact": "the contact Newton loop, compiled and split on the speed branch (#25)",
     "helixdyn.dynamics.sweep:_assemble": "the sweep's Dataset, split with run_sweep on the speed branch (#25)",
-    "helixdyn.commands.tolerance:run": "the tolerance command, split on the own-gear branch (#22)",
     "helixdyn.commands.dynamics:run": "the dynamics command, split on the own-gear branch (#22)",
     "helixdyn.report.figures:layout_sketch": "moves into the figures package on the own-gear branch (#22)",
 }

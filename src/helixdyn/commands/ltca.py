@@ -17,6 +17,9 @@ from .common import (
     torque_values,
 )
 
+#: the laws of ``--local-contact`` (`helixdyn.contact.local.LAWS`, not imported: the parser stays light)
+LOCAL_CONTACT_LAWS = ("palmgren", "weber", "lundberg")
+
 
 def register(sub) -> None:
     """Add the ``ltca`` command to the subparsers."""
@@ -28,6 +31,9 @@ def register(sub) -> None:
     p.add_argument("--torque", nargs="+", metavar="T", help="output torques [N m]")
     p.add_argument("--errors", metavar="SET", help="error set: none, short, long or any set of the case")
     p.add_argument("--compliance", choices=("analytic", "fe"), help="global compliance model")
+    p.add_argument("--local-contact", choices=LOCAL_CONTACT_LAWS, metavar="LAW",
+                   help="local contact law: palmgren, weber or lundberg (default: the case's ltca.local_contact; "
+                        "docs/ltca.md recommends weber with --compliance fe)")
     p.add_argument("--positions", type=int, metavar="N", help="positions per mesh period")
     p.add_argument("--points", type=int, metavar="N", help="points per full-width contact line")
     p.add_argument("--cycle", metavar="CYCLE",
@@ -37,6 +43,10 @@ def register(sub) -> None:
                    help="couple the LTCA to the deflection of the case's [system] model (shafts, bearings, gear "
                         "bodies), iterated to consistency; --no-system-deflection: the paper's model (default: "
                         "ltca.system_deflection of the case; see docs/deflection.md)")
+    p.add_argument("--fields", choices=("all", "mesh"), default="all",
+                   help="all: every field, the per-contact-point ones (load, separation, roll distances) in single "
+                        "precision and compressed (default); mesh: the mesh quantities only (k_m, LSTE, LCME, face "
+                        "load, ...), a file of a few MB also over a long hunting cycle")
     p.add_argument("--no-figures", action="store_true", help="write ltca.nc only")
     add_out_argument(p)
     add_budget_arguments(p)
@@ -49,6 +59,8 @@ def run_name(errors: str, model, coupled: bool = False) -> str:
     parts = ["ltca", errors, model.compliance]
     if model.compliance == "fe" and model.fe_resolution != "default":
         parts.append(model.fe_resolution)
+    if model.local_contact != "palmgren":
+        parts.append(model.local_contact)
     if str(model.cycle) != "auto":
         parts.append(f"cycle-{model.cycle}")
     if coupled:
@@ -72,14 +84,7 @@ def _run(args, figures) -> int:
     from .progress import progress_bar
 
     case = load_case(args.case)
-    overrides = {}
-    for name, key in (("positions", "positions_per_mesh"), ("points", "points_per_line")):
-        if getattr(args, name) is not None:
-            overrides[key] = getattr(args, name)
-    if args.compliance:
-        overrides["compliance"] = args.compliance
-    if args.cycle:
-        overrides["cycle"] = args.cycle
+    overrides = _model_overrides(args)
     torques = torque_values(args.torque)
     errors = case.errors(args.errors)  # validates the name before any work
     if args.system_deflection is not None:
@@ -91,15 +96,22 @@ def _run(args, figures) -> int:
     folder = out_dir(args, case, run_name(errors.name, model, coupled))
     from ..budget import ltca_cost
     with run_output(folder, args, {"command": "ltca", "case": case.name, "case_source": case.source,
-                                   "errors": errors.name, "torques_Nm": list(torques),
+                                   "errors": errors.name, "torques_Nm": list(torques), "fields": args.fields,
                                    "model": model.attrs(), "system_deflection": coupled,
                                    **measured_gears(case, errors)},
-                    estimate=ltca_cost(pair, errors, torques, model)) as out:
+                    estimate=ltca_cost(pair, errors, torques, model),
+                    note=file_note(pair, errors, torques, model, args.fields)) as out:
         from ..gear.load import load_warnings
         for message in load_warnings(pair, torques):
             print(f"helixdyn ltca: warning: {message}", file=sys.stderr)
         if model.compliance == "fe":
             _fe_tables(pair, model.fe_resolution, model.gear_body == "elastic")
+        if not coupled:
+            from ..contact.short_cycle import describe_check, short_cycle_check
+            check = short_cycle_check(pair, errors, torques, model)
+            if check is not None:
+                print(f"helixdyn ltca: warning: {describe_check(check, torques)}", file=sys.stderr, flush=True)
+                out.manifest["short_cycle_mean_stiffness_change"] = [float(c) for c in check["change"]]
         # the cost first (a long hunting cycle must not start silently), also when stdout is not a terminal
         estimate = estimate_ltca(case, torques=torques, errors=errors, model=model)
         if coupled:  # about two to three LTCA solves per torque (docs/deflection.md, Cost)
@@ -122,22 +134,29 @@ def _run(args, figures) -> int:
             print(f"coupled to the system's deflection: {', '.join(str(int(i)) for i in ds.coupling_iterations)} "
                   f"LTCA iterations per torque (tolerance {ds.attrs['coupling_tolerance_m'] * 1e6:g} um); "
                   f"ISO 6336-1 method C: {ds.attrs['iso_method_c']}")
-        for var, name in (("mesh_stiffness", "tvms.png"), ("lste", "lste.png"), ("lcme", "lcme.png")):
-            figures.submit(out, name, "plot_curves", ds[["mesh_stiffness", "lste", "lcme"]], var)
-        # each figure gets only the variables it draws (less to pickle for the worker)
-        figures.submit(out, "contact_pattern.png", "plot_contact_pattern", ds[["load_intensity", "pinion_roll"]])
-        face = ["face_load", "face_load_factor"]
-        if coupled:
-            figures.submit(out, "contact_pattern_uncoupled.png", "plot_contact_pattern",
-                           ds[["load_intensity_uncoupled", "pinion_roll"]], variable="load_intensity_uncoupled")
-            face += ["face_load_uncoupled", "face_load_factor_uncoupled", "system_misalignment"]
-        figures.submit(out, "face_load.png", "plot_face_load", ds[face])
-        figures.submit(out, "separation.png", "plot_separation", ds[["separation", "pinion_roll"]])
-        out.write_dataset(ds, "ltca.nc")
+        _submit_figures(figures, out, ds, coupled)
+        from ..ltca_file import compact_encoding, select_fields
+        stored = select_fields(ds, args.fields)
+        out.write_dataset(stored, "ltca.nc", compact_encoding(stored))
         out.write_text("summary.csv", csv_text(rows))
         figures.wait()
     print(f"results written to {folder}/ (ltca.nc, summary.csv{'' if args.no_figures else ', figures'})")
     return 0
+
+
+def file_note(pair, errors, torques, model, fields: str) -> str:
+    """'ltca.nc: ~12 MB (...)': the file's expected size (`helixdyn.ltca_file.file_bytes`), with the estimate."""
+    from ..contact.grid import contact_grid, positions
+    from ..contact.ltca import cycle_mesh_periods
+    from ..ltca_file import file_bytes, format_bytes
+    periods = cycle_mesh_periods(pair, errors, model.cycle)
+    lines = contact_grid(pair, positions(pair, model.positions_per_mesh, 1)[:1], model.points_per_line).shape[1]
+    n = model.positions_per_mesh * periods
+    size = {f: file_bytes(n, lines, model.points_per_line, len(torques), f) for f in ("all", "mesh")}
+    if fields == "mesh":
+        return f"ltca.nc: ~{format_bytes(size['mesh'])} (mesh quantities only, --fields mesh)"
+    return (f"ltca.nc: ~{format_bytes(size['all'])} (per-contact-point fields in single precision, compressed; "
+            f"--fields mesh leaves them out: ~{format_bytes(size['mesh'])})")
 
 
 #: the coupled LTCA's cost over the uncoupled one's, for the estimate (bench/bench_deflection.py: 1.7-2.1)
@@ -161,6 +180,32 @@ def coupling_manifest(ds) -> dict:
             "face_load_factor_iso": per_torque("face_load_factor_iso"),
             "face_load_factor_iso_c": per_torque("face_load_factor_iso_c"),
             "iso_method_c": ds.attrs["iso_method_c"]}
+
+
+def _model_overrides(args) -> dict:
+    """The LTCA model settings given on the command line (positions, points, compliance, local contact, cycle)."""
+    overrides = {}
+    for name, key in (("positions", "positions_per_mesh"), ("points", "points_per_line")):
+        if getattr(args, name) is not None:
+            overrides[key] = getattr(args, name)
+    for name in ("compliance", "local_contact", "cycle"):
+        if getattr(args, name):
+            overrides[name] = getattr(args, name)
+    return overrides
+
+
+def _submit_figures(figures, out, ds, coupled: bool) -> None:
+    """Queue the LTCA's figures (each gets only the variables it draws: less to pickle for the worker)."""
+    for var, name in (("mesh_stiffness", "tvms.png"), ("lste", "lste.png"), ("lcme", "lcme.png")):
+        figures.submit(out, name, "plot_curves", ds[["mesh_stiffness", "lste", "lcme"]], var)
+    figures.submit(out, "contact_pattern.png", "plot_contact_pattern", ds[["load_intensity", "pinion_roll"]])
+    face = ["face_load", "face_load_factor"]
+    if coupled:
+        figures.submit(out, "contact_pattern_uncoupled.png", "plot_contact_pattern",
+                       ds[["load_intensity_uncoupled", "pinion_roll"]], variable="load_intensity_uncoupled")
+        face += ["face_load_uncoupled", "face_load_factor_uncoupled", "system_misalignment"]
+    figures.submit(out, "face_load.png", "plot_face_load", ds[face])
+    figures.submit(out, "separation.png", "plot_separation", ds[["separation", "pinion_roll"]])
 
 
 def _fe_tables(pair, resolution, body: bool) -> None:
