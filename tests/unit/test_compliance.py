@@ -258,3 +258,30 @@ def test_strip_averaged_kernel_makes_a_uniform_load_exact(pair, slices):
     np.testing.assert_allclose(sums[interior], 1.0, rtol=1e-6)
     np.testing.assert_allclose(lam, lam.T, rtol=1e-14)
     assert np.linalg.eigvalsh(lam).min() > 0
+
+
+def test_positive_definite_repairs_a_slightly_indefinite_flexibility_and_refuses_a_wrong_one():
+    """A positive-definite λ is returned as it is; one with an eigenvalue of −6e-5 of the largest (the FE path
+    with the gear body) comes back positive definite, changed by no more than that share of its norm; one with
+    −1e-2 is refused."""
+    from helixdyn.contact.compliance import EIGENVALUE_FLOOR, positive_definite
+    from helixdyn.errors import ConvergenceError
+
+    rng = np.random.default_rng(3)
+    q, _ = np.linalg.qr(rng.normal(size=(12, 12)))
+    w = np.geomspace(1.0, 1e-3, 12)
+    good = (q * w) @ q.T
+    assert positive_definite(good) is good
+    w_bad = w.copy()
+    w_bad[-1] = -6e-5
+    bad = (q * w_bad) @ q.T
+    with pytest.raises(np.linalg.LinAlgError):
+        np.linalg.cholesky(bad)
+    fixed = positive_definite(bad)
+    np.linalg.cholesky(fixed)
+    assert np.allclose(fixed, fixed.T, rtol=0, atol=1e-15)
+    assert np.linalg.eigvalsh(fixed)[0] == pytest.approx(EIGENVALUE_FLOOR, rel=1e-6)
+    assert np.linalg.norm(fixed - bad, 2) == pytest.approx(6e-5 + EIGENVALUE_FLOOR, rel=1e-6)
+    w_bad[-1] = -1e-2
+    with pytest.raises(ConvergenceError, match="indefinite"):
+        positive_definite((q * w_bad) @ q.T)

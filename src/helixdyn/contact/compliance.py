@@ -127,7 +127,39 @@ def pair_flexibility(pinion: FlankCompliance, wheel: FlankCompliance, pinion_too
             lam[g[:, None], g[None, :]] = block
     if not coupled and isinstance(pinion, SliceCompliance) and isinstance(wheel, SliceCompliance):
         return lam  # exactly symmetric already: √(c'_i c'_j) G(y_i, y_j) with G symmetric in its arguments
-    return 0.5 * (lam + lam.T)
+    return positive_definite(0.5 * (lam + lam.T))
+
+
+#: eigenvalues of a repaired λ below this share of its largest are raised to it (`positive_definite`)
+EIGENVALUE_FLOOR = 1e-6
+#: the most negative eigenvalue (share of the largest) `positive_definite` repairs; beyond it λ is refused
+REPAIRABLE = 1e-3
+
+
+def positive_definite(lam: np.ndarray) -> np.ndarray:
+    """`lam` itself when it is positive definite; else the nearest positive-definite matrix to it in the spectral
+    sense (eigenvalues below `EIGENVALUE_FLOOR` of the largest raised to that floor, Higham 1988).
+
+    Why: the FE path with the gear body adds the analytic body kernel of the real blank, whose own-tooth near-field
+    part is negative, to the interpolated FE tooth tables, which are themselves nearly singular (smallest
+    eigenvalue about 1e-6 of the largest). On some engagement positions the sum has eigenvalues down to about
+    −6e-5 of the largest, and the contact solver's Cholesky factorisation fails. Raising them changes λ by less
+    than that share of its norm, far below the tables' interpolation error. A matrix more indefinite than
+    `REPAIRABLE` is a modelling error and raises `ConvergenceError`.
+    """
+    try:
+        np.linalg.cholesky(lam)
+        return lam
+    except np.linalg.LinAlgError:
+        pass
+    w, v = np.linalg.eigh(lam)
+    top = w[-1]
+    if not top > 0 or w[0] < -REPAIRABLE * top:
+        from ..errors import ConvergenceError
+        raise ConvergenceError(f"flexibility matrix indefinite: smallest eigenvalue {w[0]:.3g} against the largest "
+                               f"{top:.3g} (more than {REPAIRABLE:g} of it: the compliance model is inconsistent)")
+    w = np.maximum(w, EIGENVALUE_FLOOR * top)
+    return (v * w) @ v.T
 
 
 def face_coupling(face_i, face_j, face_width: float, length: float):
