@@ -25,7 +25,7 @@ from .contact.model import (
     TOLERANCE_LIMITS,
     LtcaModel,
 )
-from .errors import CaseError, choose, positive_values, renamed, unknown_key
+from .errors import InputError, choose, positive_values, renamed, unknown_key
 from .gear.deviations import ErrorSet, GearErrors
 from .gear.geometry import Gear, GearPair, Material
 from .run_defaults import RunDefaults, parse_defaults
@@ -157,7 +157,7 @@ class Case:
         if "system_deflection" in changes:
             coupled = changes.pop("system_deflection")
             if coupled and "system" not in self.raw:
-                raise CaseError("system_deflection", f"case {self.name!r} has no [system] table to couple to")
+                raise InputError("system_deflection", f"case {self.name!r} has no [system] table to couple to")
             ltca = replace(ltca, system_deflection=bool(coupled))
         if "coupling" in changes:
             ltca = replace(ltca, coupling=changes.pop("coupling"))
@@ -230,7 +230,7 @@ def load_case(name_or_path) -> Case:
     try:
         raw = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
-        raise CaseError("", f"{source}: not valid TOML ({exc})") from None
+        raise InputError("", f"{source}: not valid TOML ({exc})") from None
     return parse_case(raw, source)
 
 
@@ -239,7 +239,7 @@ def _read(name_or_path):
     path = Path(s)
     if path.suffix == ".toml" or path.exists() or "/" in s:
         if not path.is_file():
-            raise CaseError("case", f"file not found: {s}")
+            raise InputError("case", f"file not found: {s}")
         return path.read_text(encoding="utf-8"), str(path)
     choose("case", s, builtin_cases(), "built-in case", "or give a path to a .toml file")
     return resources.files("helixdyn.cases").joinpath(f"{s}.toml").read_text(encoding="utf-8"), f"builtin:{s}"
@@ -256,7 +256,7 @@ def _folder(source: str) -> Path:
 def _gear(raw, path) -> Gear:
     g = parse_table(raw, path, GEAR)
     if g["bottom_clearance_coefficient"] is not None and g["dedendum_coefficient"] is not None:
-        raise CaseError(f"{path}.dedendum_coefficient", "give either dedendum_coefficient or "
+        raise InputError(f"{path}.dedendum_coefficient", "give either dedendum_coefficient or "
                         "bottom_clearance_coefficient, not both")
     if g["dedendum_coefficient"] is not None:
         dedendum = g["dedendum_coefficient"]
@@ -275,17 +275,17 @@ def _helical_hands(raw, pinion: Gear, wheel: Gear):
     given = {g: raw[g].get("hand") for g in ("pinion", "wheel")}
     opposite = {"right": "left", "left": "right"}
     if given["pinion"] is None and given["wheel"] is None:
-        raise CaseError("pinion.hand", "is required for a helical pair (helix_angle_deg > 0): 'right' or 'left' "
+        raise InputError("pinion.hand", "is required for a helical pair (helix_angle_deg > 0): 'right' or 'left' "
                                        "(the wheel gets the opposite hand unless wheel.hand is given)")
     for g in ("pinion", "wheel"):
         if given[g] == "spur" and None in given.values():
-            raise CaseError(f"{g}.hand", "'spur' needs pair.helix_angle_deg = 0; give 'right' or 'left'")
+            raise InputError(f"{g}.hand", "'spur' needs pair.helix_angle_deg = 0; give 'right' or 'left'")
     if given["pinion"] is None:
         return replace(pinion, hand=opposite[wheel.hand]), wheel
     if given["wheel"] is None:
         return pinion, replace(wheel, hand=opposite[pinion.hand])
     if pinion.hand == wheel.hand or "spur" in (pinion.hand, wheel.hand):
-        raise CaseError("wheel.hand", f"an external helical pair needs opposite hands, got pinion {pinion.hand!r} "
+        raise InputError("wheel.hand", f"an external helical pair needs opposite hands, got pinion {pinion.hand!r} "
                                       f"and wheel {wheel.hand!r}")
     return pinion, wheel
 
@@ -297,10 +297,10 @@ def parse_case(raw: dict, source: str = "") -> Case:
             raise unknown_key("", key, TOP)
     for key in ("pair", "pinion", "wheel"):
         if key not in raw:
-            raise CaseError(key, "table is required")
+            raise InputError(key, "table is required")
     for key, value in raw.items():
         if not isinstance(value, dict):
-            raise CaseError(key, f"must be a table ([{key}]), got {value!r}"[:200])
+            raise InputError(key, f"must be a table ([{key}]), got {value!r}"[:200])
     meta = parse_table(raw.get("case"), "case", META)
     p = parse_table(raw["pair"], "pair", PAIR)
     pinion, wheel = _gear(raw["pinion"], "pinion"), _gear(raw["wheel"], "wheel")
@@ -321,7 +321,7 @@ def parse_case(raw: dict, source: str = "") -> Case:
     errors = s.pop("errors")
     coupled, tolerance = s.pop("system_deflection"), s.pop("system_deflection_tolerance")
     if coupled and "system" not in raw:
-        raise CaseError("ltca.system_deflection", "true needs a [system] table (the shafts and bearings whose "
+        raise InputError("ltca.system_deflection", "true needs a [system] table (the shafts and bearings whose "
                                                   "deflection the LTCA is coupled to)")
     from .deflection.iteration import CouplingSettings
     with renamed(_LTCA_KEYS):
@@ -333,7 +333,7 @@ def parse_case(raw: dict, source: str = "") -> Case:
     choose("ltca.errors", settings.errors, sorted(sets), "error set")
     name = meta["name"] or Path(source).stem.replace("builtin:", "")
     if not is_plain_name(name):
-        raise CaseError("case.name", f"the file name {name!r} is not a plain name (it would name the results "
+        raise InputError("case.name", f"the file name {name!r} is not a plain name (it would name the results "
                                      f"folder); give [case] name = \"...\" (letters, digits, _ - .)")
     return Case(name=name, title=meta["title"],
                 citation=meta["citation"], assumptions=tuple(meta["assumptions"] or ()), pair=pair,

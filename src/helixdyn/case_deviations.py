@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .errors import CaseError, positive_values, renamed, unknown_key
+from .errors import InputError, positive_values, renamed, unknown_key
 from .gear.deviations import Component, ErrorSet, GearErrors, Misalignment
 from .gear.geometry import Gear, GearPair
 from .schema import Field, parse_table
@@ -115,7 +115,7 @@ def _grade_amplitude(c: dict, path: str, kind: str, pair: GearPair, gear: Gear):
         return None, None
     value_key = "amount" if kind == "runout" else "amplitude"
     if c.get(value_key) is not None:
-        raise CaseError(f"{path}.grade", f"give either {value_key}_um or grade, not both")
+        raise InputError(f"{path}.grade", f"give either {value_key}_um or grade, not both")
     from .gear.iso1328 import deviation_amplitude
     with renamed({"shape": f"{path}.grade"}):
         return deviation_amplitude(kind, c.get("shape", "") if kind != "runout" else "", c["grade"],
@@ -127,7 +127,7 @@ def _component(raw, path, fields, pair: GearPair, gear: Gear) -> Component:
     values = [abs(comp.amplitude), *map(abs, comp.values)]
     if max(values) > pair.normal_module:  # a deviation that removes more than a module is no longer a gear
         given = next((k for k in ("amplitude_um", "amount_um", "values_um", "grade") if k in (raw or {})), "")
-        raise CaseError(f"{path}.{given}" if given else path,
+        raise InputError(f"{path}.{given}" if given else path,
                         f"{max(values) * 1e6:g} um exceeds the normal module {pair.normal_module * 1e3:g} mm: a "
                         f"deviation (or modification) is a small fraction of it")
     return comp
@@ -140,28 +140,28 @@ def _parse_component(raw, path, fields, pair: GearPair, gear: Gear) -> Component
     graded, graded_direction = _grade_amplitude(c, path, kind, pair, gear) if kind else (None, None)
     direction = c.get("direction") or graded_direction or "normal"
     if shape == "list" and c.get("values") is None:
-        raise CaseError(f"{path}.values_um", "is required for shape 'list'")
+        raise InputError(f"{path}.values_um", "is required for shape 'list'")
     if fields is PITCH:
         amplitude = graded if graded is not None else c["amplitude"]
         if shape == "random" and amplitude is None:
-            raise CaseError(path, "random pitch needs amplitude_um or grade")
+            raise InputError(path, "random pitch needs amplitude_um or grade")
         if shape == "alternating" and amplitude is None:
-            raise CaseError(f"{path}.amplitude_um", "is required for shape 'alternating' (or give grade)")
+            raise InputError(f"{path}.amplitude_um", "is required for shape 'alternating' (or give grade)")
         return Component(shape=shape, amplitude=amplitude or 0.0, values=tuple(c["values"] or ()),
                          seed=c["seed"], cumulative=c["cumulative"], direction=direction)
     if shape == "table":
         if c.get("grade") is not None:
-            raise CaseError(f"{path}.grade", "a table gives its values itself; remove grade")
+            raise InputError(f"{path}.grade", "a table gives its values itself; remove grade")
         pos, vals = c.get("position"), c.get("values")
         if pos is None or vals is None or len(pos) != len(vals) or len(pos) < 2:
-            raise CaseError(path, "a table needs 'position' and 'values_um' lists of equal length >= 2")
+            raise InputError(path, "a table needs 'position' and 'values_um' lists of equal length >= 2")
         if any(b <= a for a, b in zip(pos, pos[1:])) or pos[0] < 0 or pos[-1] > 1:
-            raise CaseError(f"{path}.position", f"must increase strictly within [0, 1], got {pos}")
+            raise InputError(f"{path}.position", f"must increase strictly within [0, 1], got {pos}")
         return Component(shape=shape, position=tuple(pos), values=tuple(vals), direction=direction)
     if "amount_um" in fields:
         amount = graded if graded is not None else c["amount"]
         if amount is None:
-            raise CaseError(f"{path}.amount_um", "is required" + (" (or give grade)" if "grade" in fields else ""))
+            raise InputError(f"{path}.amount_um", "is required" + (" (or give grade)" if "grade" in fields else ""))
         return Component(shape=c.get("shape", "parabolic"), amplitude=amount, phase=c.get("phase", 0.0),
                          length=c.get("length", 0.0) or 0.0, direction=c.get("direction") or direction)
     amplitude = graded if graded is not None else c.get("amplitude")
@@ -186,7 +186,7 @@ def gear_errors(raw, path, spec, pair: GearPair, gear: Gear, folder: Path | None
     if raw is None:
         return GearErrors()
     if not isinstance(raw, dict):
-        raise CaseError(path, f"must be a table, got {raw!r}")
+        raise InputError(path, f"must be a table, got {raw!r}")
     for key in raw:
         if key not in spec:
             raise unknown_key(path, key, spec)
@@ -195,16 +195,16 @@ def gear_errors(raw, path, spec, pair: GearPair, gear: Gear, folder: Path | None
         name = path.rsplit(".", 1)[-1]  # errors.NAME.pinion | wheel
         comps["flanks"] = _measured(raw["measurement"], f"{path}.measurement", pair, name, folder or Path.cwd())
     if "pitch" in comps and comps["pitch"].shape == "list" and len(comps["pitch"].values) != gear.teeth:
-        raise CaseError(f"{path}.pitch.values_um", f"needs one value per tooth ({gear.teeth}), got "
+        raise InputError(f"{path}.pitch.values_um", f"needs one value per tooth ({gear.teeth}), got "
                                                    f"{len(comps['pitch'].values)}")
     if "accumulated_pitch" in comps and comps["accumulated_pitch"].shape == "list" and len(
             comps["accumulated_pitch"].values) != gear.teeth:
-        raise CaseError(f"{path}.accumulated_pitch.values_um", f"needs one value per tooth ({gear.teeth})")
+        raise InputError(f"{path}.accumulated_pitch.values_um", f"needs one value per tooth ({gear.teeth})")
     for k in ("tip_relief", "root_relief", "end_relief"):
         if k in comps:
             limit = pair.path_length if k != "end_relief" else pair.face_width / 2
             if comps[k].length > limit * (1 + 1e-9):
-                raise CaseError(f"{path}.{k}.length_mm", f"must be <= {limit * 1e3:.3f} mm, got "
+                raise InputError(f"{path}.{k}.length_mm", f"must be <= {limit * 1e3:.3f} mm, got "
                                                          f"{comps[k].length * 1e3:g} mm")
     return GearErrors(**comps)
 

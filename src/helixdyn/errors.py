@@ -5,7 +5,6 @@
 ``bearings.b1.stiffness``); the case-file layer renames it to the case-file path (``pair.centre_distance_mm``)
 with `renamed`. The CLI turns any `HelixdynError` into a message and exit code 2, without a traceback.
 
-``CaseError`` is the same class under its historical name.
 """
 from __future__ import annotations
 
@@ -33,10 +32,6 @@ class InputError(HelixdynError, ValueError):
         self.field = field
         self.message = message
         super().__init__(f"{field}: {message}" if field else message)
-
-
-#: the historical name of `InputError` (the same class)
-CaseError = InputError
 
 
 class ConvergenceError(HelixdynError, RuntimeError):

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from .errors import CaseError, choose, positive_values
+from .errors import InputError, choose, positive_values
 from .schema import Field, parse_table
 
 #: the sweep's speed grid when neither ``--speed-rpm`` nor ``[dynamics].sweep_speed_rpm`` gives one [r/min]
@@ -47,10 +47,10 @@ def parse_defaults(raw, error_sets) -> RunDefaults:
     speeds = d["sweep_speed_rpm"]
     if speeds is not None:
         if len(speeds) != 3:
-            raise CaseError("dynamics.sweep_speed_rpm", f"must be [start, stop, step] in r/min, got {speeds}")
+            raise InputError("dynamics.sweep_speed_rpm", f"must be [start, stop, step] in r/min, got {speeds}")
         positive_values("dynamics.sweep_speed_rpm", speeds, "r/min", "a speed")
         if speeds[1] < speeds[0]:
-            raise CaseError("dynamics.sweep_speed_rpm", f"stop must be >= start, got {speeds}")
+            raise InputError("dynamics.sweep_speed_rpm", f"stop must be >= start, got {speeds}")
     return RunDefaults(errors=d["errors"], torques=_tuple(d["torques"]), sweep_errors=d["sweep_errors"],
                        sweep_torques=_tuple(d["sweep_torques"]), sweep_speeds=_tuple(speeds))
 

@@ -13,7 +13,7 @@ import re
 from dataclasses import dataclass
 from typing import Any
 
-from .errors import TORQUE_LIMITS, CaseError, choose, positive_values, unknown_key
+from .errors import TORQUE_LIMITS, InputError, choose, positive_values, unknown_key
 
 _MISSING = object()
 
@@ -86,15 +86,15 @@ class Field:
         if self.kind in _PLAIN:
             accepts, what = _PLAIN[self.kind]
             if not accepts(value):
-                raise CaseError(path, f"must be {what}, got {_brief(value)}")
+                raise InputError(path, f"must be {what}, got {_brief(value)}")
             return value
         if self.kind == "torques":  # the one check (and wording) of every torque list, CLI or file
             if not isinstance(value, (list, tuple)):
-                raise CaseError(path, f"must be a list of torques > 0 N m, got {value!r}")
+                raise InputError(path, f"must be a list of torques > 0 N m, got {value!r}")
             return list(positive_values(path, value))
         if self.kind == "floats":
             if not isinstance(value, (list, tuple)) or not value:
-                raise CaseError(path, f"must be a non-empty list of numbers, got {value!r}")
+                raise InputError(path, f"must be a non-empty list of numbers, got {value!r}")
             return [self._number(f"{path}[{i}]", v, u) * UNITS[self.unit] for i, v in enumerate(value)]
         number = self._number(path, value, u)
         return number * UNITS[self.unit] if self.kind == "float" else number
@@ -103,7 +103,7 @@ class Field:
         integer = self.kind == "int"
         if isinstance(value, bool) or not isinstance(value, numbers.Integral if integer else numbers.Real):
             what = "an integer" if integer else f"a number{u and ' in' + u}"
-            raise CaseError(path, f"must be {what}{' ' + self.allowed() if integer and self.allowed() else ''}, "
+            raise InputError(path, f"must be {what}{' ' + self.allowed() if integer and self.allowed() else ''}, "
                                   f"got {value!r}")
         # integers of any size compare exactly with the bounds (math.isfinite(10**400) would overflow)
         finite = isinstance(value, numbers.Integral) or math.isfinite(value)
@@ -114,7 +114,7 @@ class Field:
             bad = True  # beyond the float range in SI
         if bad:
             what = "an integer" if integer else "a finite number"
-            raise CaseError(path, f"must be {what} {self.allowed()}, got {_shown(value, u)}".replace("  ", " "))
+            raise InputError(path, f"must be {what} {self.allowed()}, got {_shown(value, u)}".replace("  ", " "))
         return int(value) if integer else float(value)
 
 
@@ -198,7 +198,7 @@ def parse_table(raw, path: str, fields: dict[str, Field]) -> dict:
     if raw is None:
         raw = {}
     if not isinstance(raw, dict):
-        raise CaseError(path, f"must be a table, got {raw!r}")
+        raise InputError(path, f"must be a table, got {raw!r}")
     for key in raw:
         if key not in fields:
             raise unknown_key(path, key, fields)
@@ -208,7 +208,7 @@ def parse_table(raw, path: str, fields: dict[str, Field]) -> dict:
         if key in raw:
             out[si_name(key, field)] = field.check(sub, raw[key])
         elif field.required:
-            raise CaseError(sub, f"is required ({field.doc})")
+            raise InputError(sub, f"is required ({field.doc})")
         else:
             d = field.default
             if d is not None and field.kind == "float":

@@ -11,7 +11,7 @@ from helixdyn.case import parse_case
 from helixdyn.contact.ltca import run_ltca
 from helixdyn.deflection.coupled_ltca import run_coupled_ltca, system_model
 from helixdyn.deflection.iteration import CouplingSettings, Iterate, LoadModel, couple
-from helixdyn.errors import CaseError, ConvergenceError, InputError
+from helixdyn.errors import ConvergenceError, InputError
 
 SMALL = dict(OVERHUNG, positions=16, points=20)
 
@@ -136,7 +136,7 @@ def test_bad_settings_and_inputs_are_named(overhung):
         run_ltca(case.pair, torques=[100], system_deflection=True)
     with pytest.raises(InputError, match="system"):
         run_coupled_ltca(case.pair, torques=[100])
-    with pytest.raises(CaseError, match="system_deflection.*needs a \\[system\\]"):
+    with pytest.raises(InputError, match="system_deflection.*needs a \\[system\\]"):
         raw = tomllib.loads(
             "[pair]\nnormal_module_mm = 4\nnormal_pressure_angle_deg = 20\nhelix_angle_deg = 0\nface_width_mm = 40\n"
             "[pinion]\nteeth = 23\n[wheel]\nteeth = 41\n[ltca]\nsystem_deflection = true\n")

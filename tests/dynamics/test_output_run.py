@@ -9,7 +9,7 @@ import pytest
 
 import helixdyn
 from helixdyn.dynamics.run import operating_point, run_dynamics
-from helixdyn.errors import CaseError
+from helixdyn.errors import InputError
 from helixdyn.system.elements import mesh_damping
 
 
@@ -70,7 +70,7 @@ def test_operating_point_uses_this_ltca_for_the_mean_stiffness(case, ltca_short,
 ])
 def test_bad_arguments_name_the_field(case, ltca_short, kwargs, field):
     args = {"speed_rpm": 5000.0, "torques": [300.0], "ltca": ltca_short} | kwargs
-    with pytest.raises(CaseError) as err:
+    with pytest.raises(InputError) as err:
         run_dynamics(case, **args)
     assert err.value.field == field
 

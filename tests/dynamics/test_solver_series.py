@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from helixdyn.dynamics.series import MeshSeries
-from helixdyn.errors import CaseError
+from helixdyn.errors import InputError
 
 
 def table(N=64, start=0.013):
@@ -39,7 +39,7 @@ def test_automatic_harmonics_and_reported_truncation():
     assert s3.harmonics == 3
     left = 1e-6 / (0.08**2 + 0.02**2 + 1e-6)  # relative energy of the dropped 7th harmonic
     assert s3.truncation_error["stiffness"] == pytest.approx(left, rel=1e-9)
-    with pytest.raises(CaseError, match="harmonics"):
+    with pytest.raises(InputError, match="harmonics"):
         MeshSeries.from_samples(th, k, e, harmonics=40)
 
 

@@ -6,7 +6,7 @@ import pytest
 
 from helixdyn.case import load_case, parse_case
 from helixdyn.cli import main
-from helixdyn.errors import CaseError
+from helixdyn.errors import InputError
 from helixdyn.run_defaults import choose_errors, choose_speeds, choose_torques
 
 
@@ -45,7 +45,7 @@ def _raw(**dynamics):
     ({"speeds": 3}, "dynamics", "speeds"),
 ])
 def test_a_bad_dynamics_table_is_named(dynamics, field, words):
-    with pytest.raises(CaseError) as err:
+    with pytest.raises(InputError) as err:
         parse_case(_raw(**dynamics), "x.toml")
     assert str(err.value).startswith(f"{field}") and words in str(err.value), str(err.value)
 

@@ -14,7 +14,7 @@ from helixdyn.contact.grid import contact_grid, positions
 from helixdyn.contact.ltca import mesh_force, run_ltca
 from helixdyn.contact.positions import build_positions, mesh_quantities
 from helixdyn.contact.solver import solve_contact
-from helixdyn.errors import CaseError
+from helixdyn.errors import InputError
 from helixdyn.gear.deviations import Component, ErrorSet
 
 COARSE = dict(positions_per_mesh=16, points_per_line=20)
@@ -127,7 +127,7 @@ def test_error_free_km_of_the_equal_pair_is_mirror_symmetric(case):
 
 
 def test_negative_torque_is_rejected(case):
-    with pytest.raises(CaseError, match="torque"):
+    with pytest.raises(InputError, match="torque"):
         run_ltca(case, torques=[100, -1], errors="none", **COARSE)
 
 

@@ -20,7 +20,7 @@ from helixdyn.contact.grid import contact_grid, positions
 from helixdyn.contact.ltca import estimate_ltca, run_ltca
 from helixdyn.contact.model import LtcaModel, parse_cycle
 from helixdyn.contact.positions import PositionBuilder
-from helixdyn.errors import CaseError
+from helixdyn.errors import InputError
 from helixdyn.gear.deviations import separation
 from helixdyn.threads import single_blas_thread
 
@@ -50,7 +50,7 @@ def test_parallel_run_equals_serial_run(hunting, monkeypatch):
 
 def test_workers_setting_is_validated(monkeypatch):
     monkeypatch.setenv("HELIXDYN_WORKERS", "two")
-    with pytest.raises(CaseError, match="HELIXDYN_WORKERS"):
+    with pytest.raises(InputError, match="HELIXDYN_WORKERS"):
         position_problems.ltca_workers(10**6)
     monkeypatch.delenv("HELIXDYN_WORKERS")
     assert position_problems.ltca_workers(position_problems.PARALLEL_MIN_SOLVES - 1) == 1
@@ -139,14 +139,14 @@ def test_cycle_choices(value, expected):
 @pytest.mark.parametrize("value", ["0", "-2", "1.5", "huntin", 0, True, None])
 def test_bad_cycle_is_rejected_naming_the_field(value):
     """The model names its attribute; a case file names its key."""
-    with pytest.raises(CaseError, match=r"^cycle: must be auto, mesh, hunting or a number of mesh periods"):
+    with pytest.raises(InputError, match=r"^cycle: must be auto, mesh, hunting or a number of mesh periods"):
         LtcaModel(cycle=value)
     raw = {"pinion": {"teeth": 20, "hand": "right"}, "wheel": {"teeth": 20, "hand": "left"},
            "pair": {"normal_module_mm": 10, "normal_pressure_angle_deg": 20, "helix_angle_deg": 25,
                     "face_width_mm": 60},
            "ltca": {"cycle": str(value)}}
     if isinstance(value, str):
-        with pytest.raises(CaseError, match=r"^ltca\.cycle: must be auto, mesh, hunting or a number"):
+        with pytest.raises(InputError, match=r"^ltca\.cycle: must be auto, mesh, hunting or a number"):
             parse_case(raw)
 
 
@@ -184,7 +184,7 @@ def test_case_file_cycle_number_and_bad_value(tmp_path):
     good.write_text(text.replace('cycle = "auto"', 'cycle = "4"'))
     bad.write_text(text.replace('cycle = "auto"', 'cycle = "hunt"'))
     assert load_case(good).ltca.model.cycle == 4
-    with pytest.raises(CaseError, match=r"ltca\.cycle.*got 'hunt'"):
+    with pytest.raises(InputError, match=r"ltca\.cycle.*got 'hunt'"):
         load_case(bad)
 
 

@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 import helixdyn
-from helixdyn.errors import CaseError, InputError
+from helixdyn.errors import InputError
 
 SRC = Path(helixdyn.__file__).parent
 
@@ -38,7 +38,7 @@ def test_domain_error_names_the_quantity_and_the_case_names_the_key():
     assert info.value.field == "centre_distance"
     raw = dict(load_case("yuan2018").raw)
     raw["pair"] = dict(raw["pair"], centre_distance_mm=200.0)
-    with pytest.raises(CaseError) as info:
+    with pytest.raises(InputError) as info:
         parse_case(raw)
     assert info.value.field == "pair.centre_distance_mm" and "200.000 mm" in str(info.value)
 
@@ -50,7 +50,7 @@ def test_ltca_model_names_its_attribute_and_the_case_its_key():
         LtcaModel(local_contact="webber")
     raw = dict(load_case("yuan2018").raw)
     raw["ltca"] = dict(raw["ltca"], local_contact="webber")
-    with pytest.raises(CaseError, match=r"^ltca\.local_contact: .*did you mean 'weber'"):
+    with pytest.raises(InputError, match=r"^ltca\.local_contact: .*did you mean 'weber'"):
         parse_case(raw)
 
 
@@ -70,7 +70,7 @@ def test_system_model_errors_name_the_quantity_and_the_case_names_the_key():
     from dataclasses import replace
 
     from helixdyn.pipeline import system_model
-    with pytest.raises(CaseError, match=r"^system\.mesh\.stiffness_N_per_m"):
+    with pytest.raises(InputError, match=r"^system\.mesh\.stiffness_N_per_m"):
         system_model(replace(case, raw=dict(case.raw, system=raw)))
 
 

@@ -7,7 +7,7 @@ import pytest
 from helixdyn.dynamics.harmonic_balance import solve_harmonic_balance
 from helixdyn.dynamics.outputs import response_outputs
 from helixdyn.dynamics.sweep import build_context, run_sweep, solve_speed, speed_grid
-from helixdyn.errors import CaseError
+from helixdyn.errors import InputError
 
 LIGHT, HEAVY = 300.0, 2500.0
 
@@ -49,7 +49,7 @@ def test_quasi_static_limit_is_the_lste(ops, ltca_short):
     ((5000, 4000, 25), "reversed"), ((0, 1000, 25), "> 0"), ((-100, 1000, 25), "> 0"),
     ((1000, 2000, 0), "step"), ((1000, 2000, -5), "step"), ((1000, float("nan"), 25), "finite")])
 def test_speed_grid_rejects(args, text):
-    with pytest.raises(CaseError, match=text) as err:
+    with pytest.raises(InputError, match=text) as err:
         speed_grid(*args)
     assert err.value.field == "speed_rpm"
 
@@ -67,7 +67,7 @@ def test_speed_grid_includes_stop():
 def test_run_sweep_rejects_bad_input_before_any_work(case, kw, field):
     args = {"speeds_rpm": [2000.0, 3000.0], "torques": [300.0]}
     args.update(kw)
-    with pytest.raises(CaseError) as err:
+    with pytest.raises(InputError) as err:
         run_sweep(case, **args)
     assert err.value.field == field
 

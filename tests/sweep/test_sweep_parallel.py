@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from helixdyn.dynamics.sweep import run_sweep
-from helixdyn.errors import CaseError
+from helixdyn.errors import InputError
 
 pytest.importorskip("distributed")
 
@@ -44,7 +44,7 @@ def test_local_cluster_and_scheduler_give_the_same_dataset(case, ltca_short, ser
 
 def test_unreachable_scheduler_fails_fast_before_any_work(case):
     t = time.perf_counter()
-    with pytest.raises(CaseError) as err:
+    with pytest.raises(InputError) as err:
         run_sweep(case, SPEEDS, TORQUES, scheduler="tcp://127.0.0.1:9")  # no LTCA given: must not start it
     assert err.value.field == "scheduler"
     assert "127.0.0.1:9" in str(err.value)

@@ -7,7 +7,7 @@ from helixdyn.dynamics import linearisation as lin
 from helixdyn.dynamics import nonlinear as nl
 from helixdyn.dynamics.run import operating_point
 from helixdyn.dynamics.sweep import build_context, run_sweep, solve_speeds
-from helixdyn.errors import CaseError
+from helixdyn.errors import InputError
 
 N = 2 * nl.STEPS_PER_MESH  # steps per two-mesh cycle
 MID, HEAVY = 1000.0, 2500.0
@@ -155,12 +155,12 @@ def test_run_sweep_tangent(case, ltca_tangent, models, responses):
     sec = run_sweep(case, SPEEDS[2:3], [HEAVY], ltca=ltca_tangent, resonances=False)
     assert sec.attrs["mesh_stiffness_model"] == "secant"
     assert sec.rms_dte.item() == pytest.approx(responses[HEAVY]["secant"]["rms_dte"][2], rel=1e-9)
-    with pytest.raises(CaseError, match="mesh_stiffness.*allowed: secant, tangent"):
+    with pytest.raises(InputError, match="mesh_stiffness.*allowed: secant, tangent"):
         run_sweep(case, [6000.0], [HEAVY], ltca=ltca_tangent, mesh_stiffness="chord")
-    with pytest.raises(CaseError, match="linear mesh only"):
+    with pytest.raises(InputError, match="linear mesh only"):
         run_sweep(case, [6000.0], [HEAVY], ltca=ltca_tangent, mesh="nonlinear", mesh_stiffness="tangent")
     lone = ltca_tangent.sel(torque=[HEAVY])
-    with pytest.raises(CaseError, match=r"torque.*T\(1 ± h\)"):
+    with pytest.raises(InputError, match=r"torque.*T\(1 ± h\)"):
         run_sweep(case, [6000.0], [HEAVY], ltca=lone, mesh_stiffness="tangent")
 
 
@@ -172,7 +172,7 @@ def test_run_dynamics_tangent(case, ltca_tangent, responses):
     dte = ds.dte.sel(torque=HEAVY).values
     assert float(np.std(dte)) == pytest.approx(responses[HEAVY]["tangent"]["rms_dte"][2], rel=1e-6)
     assert ds.attrs["mesh_stiffness_model"] == "tangent"
-    with pytest.raises(CaseError, match="mesh_stiffness"):
+    with pytest.raises(InputError, match="mesh_stiffness"):
         run_dynamics(case, speed_rpm=6000.0, torques=[HEAVY], errors="short", ltca=ltca_tangent,
                      mesh_stiffness="chord")
 

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from helixdyn.case import load_case
-from helixdyn.errors import CaseError
+from helixdyn.errors import InputError
 from helixdyn.pipeline import system_model
 from helixdyn.system import solve_modes, solve_static
 
@@ -61,7 +61,7 @@ def test_yuan2018_fragment_parses_with_the_builtin_pair():
 
 
 def bad(raw, case, field):
-    with pytest.raises(CaseError) as exc:
+    with pytest.raises(InputError) as exc:
         parse(raw, case)
     msg = str(exc.value)
     assert "\n" not in msg

@@ -4,7 +4,7 @@ import pytest
 import xarray as xr
 from system_models import two_shaft_model
 
-from helixdyn.errors import CaseError
+from helixdyn.errors import InputError
 from helixdyn.system import solve_static
 from helixdyn.system.excitation import MeshExcitation
 
@@ -27,7 +27,7 @@ def test_periodic_and_torque_interpolation():
     assert k0 == pytest.approx(0.5 * (ds.mesh_stiffness[0, 3] + ds.mesh_stiffness[1, 3]))
     k1, e1 = ex.at(ds.pinion_angle.values[3] + 7 * ex.period)
     assert (k1, e1) == pytest.approx((k0, e0))
-    with pytest.raises(CaseError):
+    with pytest.raises(InputError):
         MeshExcitation.from_ltca(ds, 50.0)
 
 

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 import scipy.linalg as sla
 
-from helixdyn.errors import CaseError
+from helixdyn.errors import InputError
 from helixdyn.pipeline import system_model
 from helixdyn.system import solve_modes
 from helixdyn.system.lumped import lumped_case, lumped_pair
@@ -88,13 +88,13 @@ def test_case_file_choice_and_its_errors(case):
     assert [float(b.C()[1, 1]) for b in model.bearings.values()] == [2000.0, 2000.0]
     given = lumped_case(dataclasses.replace(c, raw=raw), "line-of-action", support_stiffness_N_per_m=3e8)
     assert [float(b.K()[1, 1]) for b in system_model(given).bearings.values()] == [3e8, 3e8]
-    with pytest.raises(CaseError, match="system.model"):
+    with pytest.raises(InputError, match="system.model"):
         lumped_case(case, "rigid")
     bad = {**raw, "system": {**raw["system"], "model": "two-mass"}}
-    with pytest.raises(CaseError, match=r"system\.model.*torsional"):
+    with pytest.raises(InputError, match=r"system\.model.*torsional"):
         system_model(dataclasses.replace(case, raw=bad))
     bare = {k: v for k, v in raw["system"].items() if k not in ("shafts", "bearings")}
-    with pytest.raises(CaseError, match="support_stiffness_N_per_m"):
+    with pytest.raises(InputError, match="support_stiffness_N_per_m"):
         system_model(dataclasses.replace(case, raw={**raw, "system": bare}))
-    with pytest.raises(CaseError, match="system.shafts.*required"):
+    with pytest.raises(InputError, match="system.shafts.*required"):
         system_model(dataclasses.replace(case, raw={**raw, "system": dict(bare, model="shafts")}))

@@ -7,7 +7,7 @@ import tomllib
 import pytest
 
 from helixdyn.case import load_case, parse_case
-from helixdyn.errors import CaseError
+from helixdyn.errors import InputError
 
 MINIMAL = """\
 [case]
@@ -82,7 +82,7 @@ def test_builtin_paper_case():
 def test_unknown_key_suggests_the_closest_key():
     r = raw()
     r["pair"]["modul"] = r["pair"].pop("normal_module_mm")
-    with pytest.raises(CaseError, match=r"pair\.modul.*did you mean 'normal_module_mm'"):
+    with pytest.raises(InputError, match=r"pair\.modul.*did you mean 'normal_module_mm'"):
         parse_case(r)
 
 
@@ -97,7 +97,7 @@ def test_unknown_key_suggests_the_closest_key():
 def test_out_of_range_values_name_field_and_value(table, key, value, field):
     r = raw()
     r[table][key] = value
-    with pytest.raises(CaseError) as info:
+    with pytest.raises(InputError) as info:
         parse_case(r)
     assert info.value.field == field
     assert str(info.value).startswith(field)
@@ -107,12 +107,12 @@ def test_out_of_range_values_name_field_and_value(table, key, value, field):
 def test_negative_torque_names_field_and_value():
     r = raw()
     r["ltca"]["torques_Nm"] = [100, -5]
-    with pytest.raises(CaseError, match=r"ltca\.torques_Nm.*-5"):
+    with pytest.raises(InputError, match=r"ltca\.torques_Nm.*-5"):
         parse_case(r)
 
 
 def test_unknown_builtin_case_name():
-    with pytest.raises(CaseError, match=r"yuan2019.*did you mean 'yuan2018'"):
+    with pytest.raises(InputError, match=r"yuan2019.*did you mean 'yuan2018'"):
         load_case("yuan2019")
 
 
@@ -121,7 +121,7 @@ def test_wrong_hand_combination(hands):
     """An external helical pair meshes only with opposite hands."""
     r = raw()
     r["pinion"]["hand"], r["wheel"]["hand"] = hands
-    with pytest.raises(CaseError) as info:
+    with pytest.raises(InputError) as info:
         parse_case(r)
     assert info.value.field == "wheel.hand"
     assert repr(hands[0]) in str(info.value) and repr(hands[1]) in str(info.value)
@@ -137,14 +137,14 @@ def test_zero_helix_angle_makes_a_spur_pair():
 def test_unknown_error_set_is_named():
     r = raw()
     r["ltca"]["errors"] = "mnie"
-    with pytest.raises(CaseError, match=r"ltca\.errors.*'mnie'.*did you mean 'mine'"):
+    with pytest.raises(InputError, match=r"ltca\.errors.*'mnie'.*did you mean 'mine'"):
         parse_case(r)
 
 
 def test_pitch_list_needs_one_value_per_tooth():
     r = raw()
     r["errors"]["mine"]["pinion"]["pitch"] = {"shape": "list", "values_um": [1, 2, 3]}
-    with pytest.raises(CaseError, match=r"pitch\.values_um.*17.*got 3"):
+    with pytest.raises(InputError, match=r"pitch\.values_um.*17.*got 3"):
         parse_case(r)
 
 
@@ -153,7 +153,7 @@ def test_geometry_errors_surface_as_case_errors():
     r = copy.deepcopy(raw())
     for g in ("pinion", "wheel"):
         r[g]["addendum_coefficient"] = 0.4
-    with pytest.raises(CaseError, match="contact ratio"):
+    with pytest.raises(InputError, match="contact ratio"):
         parse_case(r)
 
 

@@ -9,7 +9,7 @@ import pytest
 from helixdyn.case import parse_case
 from helixdyn.case_deviations import GEAR_ERRORS
 from helixdyn.case_doc import schema_markdown
-from helixdyn.errors import CaseError
+from helixdyn.errors import InputError
 from helixdyn.gear.iso1328 import DEVIATION_TOLERANCES, tolerances_1995
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -22,7 +22,7 @@ def example():
 def test_missing_hands_on_a_helical_pair_name_the_key_not_invented_values():
     raw = example()
     del raw["pinion"]["hand"]
-    with pytest.raises(CaseError) as info:
+    with pytest.raises(InputError) as info:
         parse_case(raw)
     assert info.value.field == "pinion.hand" and "'right' and" not in str(info.value)
     raw["wheel"]["hand"] = "right"  # one hand given: the other gear takes the opposite one
@@ -66,9 +66,9 @@ def test_grade_gives_the_tabulated_iso_1328_amplitude(kind, shape, factor, toler
 def test_grade_and_amplitude_together_or_on_a_table_are_errors():
     raw = example()
     raw["errors"]["bad"] = {"pinion": {"helix": {"shape": "linear", "grade": 6, "amplitude_um": 3}}}
-    with pytest.raises(CaseError, match=r"errors\.bad\.pinion\.helix\.grade: give either amplitude_um or grade"):
+    with pytest.raises(InputError, match=r"errors\.bad\.pinion\.helix\.grade: give either amplitude_um or grade"):
         parse_case(raw)
     raw = example()
     raw["errors"]["bad"] = {"pinion": {"accumulated_pitch": {"shape": "list", "grade": 6, "values_um": [0] * 23}}}
-    with pytest.raises(CaseError, match=r"accumulated_pitch\.grade: a grade gives the amplitude of shape sinusoid"):
+    with pytest.raises(InputError, match=r"accumulated_pitch\.grade: a grade gives the amplitude of shape sinusoid"):
         parse_case(copy.deepcopy(raw))

@@ -14,7 +14,7 @@ import pytest
 from scipy.optimize import brentq
 
 from helixdyn.contact.grid import contact_grid, positions
-from helixdyn.errors import CaseError
+from helixdyn.errors import InputError
 from helixdyn.gear.geometry import Gear, GearPair
 
 DEG = math.pi / 180
@@ -152,7 +152,7 @@ def test_contact_ratio_below_one_raises_case_error():
     t = textbook(20, 20, 1e-3, 20, 0, 10e-3, ha=0.5)
     assert t["eps_a"] < 1
     p = make_pair(20, 20, 1e-3, 20, 0, 10e-3, ha=0.5, hands=("spur", "spur"))
-    with pytest.raises(CaseError, match="contact ratio") as info:
+    with pytest.raises(InputError, match="contact ratio") as info:
         p.validate()
     assert f"{t['eps_a']:.3f}" in str(info.value)
 
@@ -163,7 +163,7 @@ def test_interference_raises_case_error():
     t = textbook(10, 60, 1e-3, 20, 0, 10e-3)
     assert t["aw"] * math.sin(t["awt"]) - math.sqrt(t["ra2"] ** 2 - t["rb2"] ** 2) < 0
     p = make_pair(10, 60, 1e-3, 20, 0, 10e-3, hands=("spur", "spur"))
-    with pytest.raises(CaseError, match="interference") as info:
+    with pytest.raises(InputError, match="interference") as info:
         p.validate()
     assert info.value.field == "pinion.teeth"
 

@@ -10,7 +10,7 @@ import math
 import numpy as np
 import pytest
 
-from helixdyn.errors import CaseError
+from helixdyn.errors import InputError
 from helixdyn.gear.iso1328 import (
     MODULE_LIMITS_1995_MM,
     pitch_deviation_normal,
@@ -133,7 +133,7 @@ def test_2013_formulas_and_rss_totals():
 def test_bad_input_names_field_value_and_range(call, message):
     with pytest.raises(ValueError) as info:
         call()
-    assert isinstance(info.value, CaseError)
+    assert isinstance(info.value, InputError)
     assert str(info.value).startswith(message)
 
 

@@ -9,7 +9,7 @@ import math
 
 import pytest
 
-from helixdyn.errors import CaseError
+from helixdyn.errors import InputError
 from helixdyn.gear.iso6336 import (
     basic_rack_factor,
     gear_blank_factor,
@@ -45,7 +45,7 @@ def test_gear_blank_factor():
     assert gear_blank_factor(1.0, 3.0) == pytest.approx(1.0)
     assert gear_blank_factor(0.1, 5.0) == pytest.approx(gear_blank_factor(0.2, 5.0))  # b_s/b limited to 0.2
     assert gear_blank_factor(0.5, 10.0) > gear_blank_factor(0.5, 2.0)  # thicker rims stiffen
-    with pytest.raises(CaseError, match="rim_thickness_modules: must be a finite number >= 1"):
+    with pytest.raises(InputError, match="rim_thickness_modules: must be a finite number >= 1"):
         gear_blank_factor(0.5, 0.5)
 
 
@@ -136,13 +136,13 @@ def test_bad_input_names_field_value_and_range(kwargs, message):
                 helix_angle_deg=15.0, profile_shift_pinion=0.0, profile_shift_wheel=0.0,
                 transverse_contact_ratio=1.5)
     args.update(kwargs)
-    with pytest.raises(CaseError) as info:
+    with pytest.raises(InputError) as info:
         mesh_stiffness(**args)
     assert str(info.value).startswith(message)
 
 
 def test_mean_mesh_stiffness_rejects_non_positive_width():
-    with pytest.raises(CaseError, match="face_width_mm: must be a finite number > 0"):
+    with pytest.raises(InputError, match="face_width_mm: must be a finite number > 0"):
         mean_mesh_stiffness_n_per_m(14.0, 0.0)
 
 

@@ -39,7 +39,7 @@ from helixdyn.dynamics.newmark import integrate_newmark
 from helixdyn.dynamics.run import operating_point, run_dynamics
 from helixdyn.dynamics.series import RESPONSE_TOLERANCE
 from helixdyn.dynamics.sweep import run_sweep
-from helixdyn.errors import CaseError
+from helixdyn.errors import InputError
 from helixdyn.system.modal import solve_modes
 from helixdyn.threads import single_blas_thread
 
@@ -185,7 +185,7 @@ def test_system_model_follows_the_pair(members, f):
     assert kbar == pytest.approx(float(m.ltca.mesh_stiffness.sel(torque=m.torque).mean()), rel=1e-9)
     assert m.op["system"].mesh_damping == pytest.approx(2 * 0.05 * math.sqrt(kbar * me), rel=1e-9)
     # the paper pair's centre distance (220.676 mm) left in the [system] table is an error for this pair
-    with pytest.raises(CaseError) as err:
+    with pytest.raises(InputError) as err:
         operating_point(parse_case(family_raw(f), "stale"), m.torque, m.ltca, speed_rpm=1000.0)
     assert err.value.field == "system.mesh.centre_distance_mm"
 

@@ -56,7 +56,7 @@ def _problem(case, args):
     from dataclasses import replace
 
     from ..design.case_table import design_problem
-    from ..errors import CaseError, renamed
+    from ..errors import InputError, renamed
     from .sweep import MAX_WORKERS
     changes = {k: getattr(args, k) for k in ("candidates", "starts", "seed") if getattr(args, k) is not None}
     if args.system_deflection is not None:
@@ -75,11 +75,11 @@ def _problem(case, args):
         problem = replace(problem, robust=None)
     if args.draws is not None:
         if problem.robust is None:
-            raise CaseError("--draws", "robust mode needs a [design.robust] table (and no --nominal)")
+            raise InputError("--draws", "robust mode needs a [design.robust] table (and no --nominal)")
         with renamed({"robust.draws": "--draws"}):
             problem = replace(problem, robust=replace(problem.robust, draws=args.draws))
     if args.workers is not None and not 1 <= args.workers <= MAX_WORKERS:
-        raise CaseError("--workers", f"must be 1 .. {MAX_WORKERS}, got {args.workers}")
+        raise InputError("--workers", f"must be 1 .. {MAX_WORKERS}, got {args.workers}")
     return problem
 
 

@@ -69,31 +69,31 @@ def _torques_of_file(ltca, torques, why):
 
 def _load_ltca(path, case):
     """The LTCA result of ``--ltca PATH``: a complete ``helixdyn ltca`` output (`helixdyn.output.run_file`) of
-    this case's gear pair; otherwise a one-line `CaseError` naming ``--ltca``."""
+    this case's gear pair; otherwise a one-line `InputError` naming ``--ltca``."""
     import xarray as xr
 
     from ..cache_entry import object_digest
-    from ..errors import CaseError
+    from ..errors import InputError
     from ..output import run_file
     run_file(path, "--ltca", commands=("ltca",))
     try:
         with xr.open_dataset(path, engine="h5netcdf") as f:
             ds = f.load()
     except Exception as exc:  # not a NetCDF file
-        raise CaseError("--ltca", f"{path} is not a readable NetCDF file ({type(exc).__name__})") from None
+        raise InputError("--ltca", f"{path} is not a readable NetCDF file ({type(exc).__name__})") from None
     missing = [v for v in ("mesh_stiffness", "lcme", "lste") if v not in ds]
     if missing or "torque" not in ds.coords or "pinion_angle" not in ds.coords:
-        raise CaseError("--ltca", f"{path} is not an LTCA result (missing {', '.join(missing) or 'coordinates'})")
+        raise InputError("--ltca", f"{path} is not an LTCA result (missing {', '.join(missing) or 'coordinates'})")
     a, pair = ds.attrs, case.pair
     if a.get("pair_sha256") != object_digest(pair):
-        raise CaseError("--ltca", f"{path} is the LTCA of another gear pair (case {a.get('case', '?')}: z "
+        raise InputError("--ltca", f"{path} is the LTCA of another gear pair (case {a.get('case', '?')}: z "
                                   f"{a.get('pinion_teeth')}/{a.get('wheel_teeth')}, face width "
                                   f"{1e3 * float(a.get('face_width_m', 0)):g} mm) than case {case.name} (z "
                                   f"{pair.pinion.teeth}/{pair.wheel.teeth}, face width {1e3 * pair.face_width:g} mm); "
                                   f"run helixdyn ltca for this case")
     name = a.get("error_set")
     if name in case.error_sets and a.get("errors_sha256") != object_digest(case.errors(name)):
-        raise CaseError("--ltca", f"the error set '{name}' of {path} differs from the case's '{name}' (another case "
+        raise InputError("--ltca", f"the error set '{name}' of {path} differs from the case's '{name}' (another case "
                                   f"or an edited case file); run helixdyn ltca again")
     return ds
 
@@ -110,11 +110,11 @@ def run(args) -> int:
     Returns
     -------
     int
-        Exit code 0. Bad input raises `CaseError` (the CLI prints one line and exits 2).
+        Exit code 0. Bad input raises `InputError` (the CLI prints one line and exits 2).
     """
     from ..case import load_case
     from ..dynamics.run import run_dynamics
-    from ..errors import CaseError, positive_values, renamed
+    from ..errors import InputError, positive_values, renamed
     from ..pipeline import DEFAULT_CACHE
     from ..run_defaults import choose_errors, choose_torques, describe_choices, torque_text
 
@@ -124,7 +124,7 @@ def run(args) -> int:
     if args.ltca:
         ltca = _load_ltca(args.ltca, case)
         if args.errors and ltca.attrs.get("error_set") not in (None, args.errors):
-            raise CaseError("--errors", f"'{args.errors}' contradicts the error set '{ltca.attrs['error_set']}' of "
+            raise InputError("--errors", f"'{args.errors}' contradicts the error set '{ltca.attrs['error_set']}' of "
                                         f"{args.ltca}")
         errors = ltca.attrs.get("error_set", "")
     else:
@@ -143,15 +143,15 @@ def run(args) -> int:
         stored = np.asarray(ltca.torque.values, float)
         out = [t for t in torques if not np.any(np.isclose(stored, t, rtol=1e-9, atol=0))]
         if out:
-            raise CaseError("--torque", f"{out[0]:g} N m is not one of the torques of {args.ltca} "
+            raise InputError("--torque", f"{out[0]:g} N m is not one of the torques of {args.ltca} "
                                         f"({', '.join(f'{t:g}' for t in stored)} N m); run helixdyn ltca --torque "
                                         f"{out[0]:g} for it, or leave --ltca out")
     if args.harmonics is not None and not 1 <= args.harmonics <= MAX_HARMONICS:
-        raise CaseError("--harmonics", f"must be 1 .. {MAX_HARMONICS}, got {args.harmonics}")
+        raise InputError("--harmonics", f"must be 1 .. {MAX_HARMONICS}, got {args.harmonics}")
     extra = {}
     if args.steps_per_mesh is not None:
         if not 8 <= args.steps_per_mesh <= MAX_STEPS_PER_MESH:
-            raise CaseError("--steps-per-mesh", f"must be 8 .. {MAX_STEPS_PER_MESH}, got {args.steps_per_mesh}")
+            raise InputError("--steps-per-mesh", f"must be 8 .. {MAX_STEPS_PER_MESH}, got {args.steps_per_mesh}")
         extra["steps_per_mesh"] = args.steps_per_mesh
     if args.mesh_stiffness != "secant":
         extra["mesh_stiffness"] = args.mesh_stiffness
@@ -180,9 +180,9 @@ def run(args) -> int:
                     ds = run_dynamics(case, speed_rpm=args.speed_rpm, torques=torques, errors=errors,
                                       solver=args.solver, harmonics=args.harmonics, ltca=ltca, cache=DEFAULT_CACHE,
                                       progress=bar, **extra)
-            except CaseError as exc:
+            except InputError as exc:
                 if exc.field in ("speed_rpm", "torque", "harmonics"):
-                    raise CaseError(f"--{exc.field.replace('_', '-')}", str(exc).split(": ", 1)[-1]) from None
+                    raise InputError(f"--{exc.field.replace('_', '-')}", str(exc).split(": ", 1)[-1]) from None
                 raise
         for w in caught:
             print(f"helixdyn dynamics: warning: {w.message}", file=sys.stderr)

@@ -23,45 +23,45 @@ def run(args) -> int:
     from importlib import resources
     from pathlib import Path
 
-    from ..errors import CaseError
+    from ..errors import InputError
     from ..output import atomic_write_bytes
 
     if args.measurement:
         return _measurement(Path(args.path or "my_measurement.toml"), args.force)
     path = Path(args.path or "my_case.toml")
     if path.is_dir():
-        raise CaseError("path", f"{path} is a folder; give a file name such as {path / 'my_case.toml'}")
+        raise InputError("path", f"{path} is a folder; give a file name such as {path / 'my_case.toml'}")
     if path.exists() and not args.force:
-        raise CaseError("path", f"{path} exists; choose another name or add --force to overwrite it")
+        raise InputError("path", f"{path} exists; choose another name or add --force to overwrite it")
     text = resources.files("helixdyn.cases").joinpath("example.toml").read_bytes()
     try:
         atomic_write_bytes(path, text)
     except OSError as exc:
-        raise CaseError("path", f"cannot write {path}: {exc.strerror or exc}") from None
+        raise InputError("path", f"cannot write {path}: {exc.strerror or exc}") from None
     print(f"wrote {path} (the example case; edit it, then run: helixdyn ltca {path})")
     return 0
 
 
 def _measurement(path, force: bool) -> int:
     """Write the shipped example measurement of the pinion as `path` (and ``<stem>-<kind>.csv`` beside it)."""
-    from ..errors import CaseError
+    from ..errors import InputError
     from ..measurement import example_measurement, read_measurement, write_measurement
     from ..measurement.example import COMMENTS
     from ..measurement.writer import data_files
 
     if path.suffix != ".toml":
-        raise CaseError("path", f"a measurement header is a .toml file, got {path}")
+        raise InputError("path", f"a measurement header is a .toml file, got {path}")
     if path.is_dir():
-        raise CaseError("path", f"{path} is a folder; give a file name such as {path / 'my_measurement.toml'}")
+        raise InputError("path", f"{path} is a folder; give a file name such as {path / 'my_measurement.toml'}")
     m = read_measurement(example_measurement("pinion"))
     files = [path] + [path.parent / f"{path.stem}-{kind}.csv" for kind in data_files(m)]
     existing = [str(f) for f in files if f.exists()]
     if existing and not force:
-        raise CaseError("path", f"{', '.join(existing)} exist(s); choose another name or add --force to overwrite")
+        raise InputError("path", f"{', '.join(existing)} exist(s); choose another name or add --force to overwrite")
     try:
         write_measurement(m, path, COMMENTS)
     except OSError as exc:
-        raise CaseError("path", f"cannot write {path}: {exc.strerror or exc}") from None
+        raise InputError("path", f"cannot write {path}: {exc.strerror or exc}") from None
     print(f"wrote {path} and {', '.join(f.name for f in files[1:])} (an example measurement; inspect it with: "
           f"helixdyn inspect {path})")
     return 0

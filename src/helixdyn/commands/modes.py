@@ -42,14 +42,14 @@ def load_system(case, torque=None, *, cache=None, study: bool = False):
 def run(args) -> int:
     """Run ``helixdyn modes`` with parsed arguments; returns the exit code."""
     from ..case import load_case
-    from ..errors import CaseError
+    from ..errors import InputError
     from ..system import solve_modes, solve_static
     from .render import FigureJobs
 
     case = load_case(args.case)
     torque = torque_values(args.torque)
     if args.modes is not None and not 1 <= args.modes <= 500:
-        raise CaseError("--modes", f"must be 1 .. 500, got {args.modes}")
+        raise InputError("--modes", f"must be 1 .. 500, got {args.modes}")
     folder = out_dir(args, case, "modes")
     with FigureJobs(enabled=not (args.no_figures or args.estimate)) as figures, \
             run_output(folder, args, {"command": "modes", "case": case.name, "case_source": case.source},
@@ -60,7 +60,7 @@ def run(args) -> int:
         rolling = None
         if model.rolling_bearings:
             if not settings.torque:
-                raise CaseError("--torque", "rolling bearings from geometry need a torque to linearise at "
+                raise InputError("--torque", "rolling bearings from geometry need a torque to linearise at "
                                             "(give --torque T or system.power.torque_Nm)")
             rolling = solve_static(model, settings.torque).rolling_stiffness
         res = solve_modes(model, n, rolling_stiffness=rolling)

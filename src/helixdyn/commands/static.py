@@ -36,7 +36,7 @@ def register(sub) -> None:
 def run(args) -> int:
     """Run ``helixdyn static`` with parsed arguments; returns the exit code."""
     from ..case import load_case
-    from ..errors import CaseError
+    from ..errors import InputError
     from ..pipeline import DEFAULT_CACHE, ltca_excitation
     from ..system import solve_static
 
@@ -45,7 +45,7 @@ def run(args) -> int:
         case.errors(args.errors)  # validates the name before any work
     torque = torque_values(args.torque)
     if args.angle is not None and not math.isfinite(args.angle):
-        raise CaseError("--angle", f"must be a finite angle in degrees, got {args.angle:g}")
+        raise InputError("--angle", f"must be a finite angle in degrees, got {args.angle:g}")
     name = "static" if args.angle is None else f"static-{args.errors or case.ltca.errors}-{args.angle:g}deg"
     folder = out_dir(args, case, name)
     with run_output(folder, args, {"command": "static", "case": case.name, "case_source": case.source},
@@ -53,7 +53,7 @@ def run(args) -> int:
         model, k_source = system_for_command(case, torque[0] if torque else None)
         torque = model.settings.torque
         if not torque:
-            raise CaseError("--torque", "give --torque T or system.power.torque_Nm")
+            raise InputError("--torque", "give --torque T or system.power.torque_Nm")
         from ..gear.load import load_warnings
         for message in load_warnings(case.pair, [torque]):
             print(f"helixdyn static: warning: {message}", file=sys.stderr)

@@ -63,14 +63,14 @@ def register(sub) -> None:
 
 
 def _speeds(text):
-    from ..errors import CaseError
+    from ..errors import InputError
     parts = text.split(":")
     try:
         values = tuple(float(x) for x in parts)
     except ValueError:
         values = ()
     if len(values) != 3:
-        raise CaseError("--sweep-speed-rpm", f"must be START:STOP:STEP in r/min, got {text!r}")
+        raise InputError("--sweep-speed-rpm", f"must be START:STOP:STEP in r/min, got {text!r}")
     return values
 
 
@@ -110,7 +110,7 @@ def reproduce(args, folder) -> str:
 def run(args) -> int:
     """Run the study of ``args.case`` and write its report."""
     from ..case import load_case
-    from ..errors import CaseError, renamed
+    from ..errors import InputError, renamed
     from ..report import REPORT_NAME
     from ..report.sections import build_document
     from ..report.study import StudyOptions, check_options, run_study, stage_names
@@ -142,9 +142,9 @@ def run(args) -> int:
     with renamed(names):
         try:
             options = check_options(case, options)
-        except CaseError as exc:
+        except InputError as exc:
             if exc.field in ("errors", "ltca.errors") and args.errors:
-                raise CaseError("--errors", str(exc).split(": ", 1)[-1]) from None
+                raise InputError("--errors", str(exc).split(": ", 1)[-1]) from None
             raise
     if args.workers is None:  # the sweep's default, from its cost in one process
         from dataclasses import replace

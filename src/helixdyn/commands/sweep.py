@@ -55,22 +55,22 @@ def register(sub) -> None:
 
 
 def parse_speed_range(text):
-    """``A:B:STEP`` (or a single speed ``A``) → array of pinion speeds [r/min]; CaseError naming --speed-rpm."""
+    """``A:B:STEP`` (or a single speed ``A``) → array of pinion speeds [r/min]; InputError naming --speed-rpm."""
     from ..dynamics.sweep import speed_grid
-    from ..errors import CaseError
+    from ..errors import InputError
     parts = str(text).split(":")
     try:
         values = [float(x) for x in parts]
     except ValueError:
-        raise CaseError("--speed-rpm", f"{text!r} is not A:B:STEP in r/min (e.g. 1000:10000:25)") from None
+        raise InputError("--speed-rpm", f"{text!r} is not A:B:STEP in r/min (e.g. 1000:10000:25)") from None
     if len(values) == 1:
         values = [values[0], values[0], 1.0]
     if len(values) != 3:
-        raise CaseError("--speed-rpm", f"{text!r} is not A:B:STEP in r/min (e.g. 1000:10000:25)")
+        raise InputError("--speed-rpm", f"{text!r} is not A:B:STEP in r/min (e.g. 1000:10000:25)")
     try:
         return speed_grid(*values)
-    except CaseError as exc:
-        raise CaseError("--speed-rpm", str(exc).split(": ", 1)[-1]) from None
+    except InputError as exc:
+        raise InputError("--speed-rpm", str(exc).split(": ", 1)[-1]) from None
 
 
 def run_name(errors: str, mesh: str, mesh_stiffness: str = "secant") -> str:
@@ -83,14 +83,14 @@ def run(args) -> int:
     """Run ``helixdyn sweep`` with parsed arguments; returns the exit code."""
     from ..case import load_case
     from ..dynamics.sweep import run_sweep, speed_grid
-    from ..errors import CaseError, renamed
+    from ..errors import InputError, renamed
     from ..run_defaults import choose_errors, choose_speeds, choose_torques, describe_choices, torque_text
     from .progress import progress_bar
 
     given_speeds = parse_speed_range(args.speed_rpm) if args.speed_rpm is not None else None
     given_torques = torque_values(args.torque)
     if args.workers is not None and not 1 <= args.workers <= MAX_WORKERS:
-        raise CaseError("--workers", f"must be 1 .. {MAX_WORKERS} (a local cluster beyond the cores only "
+        raise InputError("--workers", f"must be 1 .. {MAX_WORKERS} (a local cluster beyond the cores only "
                                      f"competes for them), got {args.workers}")
     case = load_case(args.case)
     with renamed({"errors": "--errors"}):
@@ -128,9 +128,9 @@ def run(args) -> int:
                 ds = run_sweep(case, speeds, torques, errors=errors, mesh=args.mesh, workers=workers,
                                scheduler=args.scheduler, progress=bar, mesh_stiffness=args.mesh_stiffness,
                                error_estimate=not args.no_error_estimate)
-        except CaseError as exc:
+        except InputError as exc:
             if exc.field in ("speed_rpm", "torque", "workers", "scheduler", "mesh", "mesh_stiffness"):
-                raise CaseError(f"--{exc.field.replace('_', '-')}", str(exc).split(": ", 1)[-1]) from None
+                raise InputError(f"--{exc.field.replace('_', '-')}", str(exc).split(": ", 1)[-1]) from None
             raise
         rows = peak_rows(ds)
         print_report(ds, rows)

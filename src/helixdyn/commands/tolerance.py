@@ -109,7 +109,7 @@ def run(args) -> int:
 
 def _inputs(case, args):
     """``(pair, torques, model, tolerances, design)`` of the options, each checked (errors name the option)."""
-    from ..errors import CaseError, renamed
+    from ..errors import InputError, renamed
     from ..gear.deviations import ErrorSet
     from ..tolerance import ToleranceModel
 
@@ -125,17 +125,17 @@ def _inputs(case, args):
     for value, flag in ((pinion, "--pinion-grade" if args.pinion_grade is not None else "--grade"),
                         (wheel, "--wheel-grade" if args.wheel_grade is not None else "--grade")):
         if not 0 <= value <= 12:
-            raise CaseError(flag, f"ISO 1328-1:1995 grade must be 0..12, got {value}")
+            raise InputError(flag, f"ISO 1328-1:1995 grade must be 0..12, got {value}")
     for value in args.misalignment_um:
         if not (math.isfinite(value) and value >= 0):
-            raise CaseError("--misalignment-um", f"bounds must be >= 0 um, got {value:g}")
+            raise InputError("--misalignment-um", f"bounds must be >= 0 um, got {value:g}")
     mis = [x * 1e-6 for x in args.misalignment_um]
     vary = tuple(args.vary) if args.vary else None
     if vary is None:
         from ..tolerance.sampling import KINDS
         vary = tuple(k for k in KINDS if k != "misalignment" or any(mis))
     elif "misalignment" in vary and not any(mis):
-        raise CaseError("--misalignment-um", "give the bounds of the misalignment to vary it (e.g. "
+        raise InputError("--misalignment-um", "give the bounds of the misalignment to vary it (e.g. "
                                              "--misalignment-um 10 10), got 0 0")
     flags = {"in_plane_misalignment": "--misalignment-um", "out_of_plane_misalignment": "--misalignment-um",
              "vary": "--vary", "distribution": "--distribution", "speeds_rpm": "--speed-rpm"}
@@ -147,19 +147,19 @@ def _inputs(case, args):
     if args.measured:
         design, tolerances = _measured(case, args.measured, args.keep, tolerances)
     elif args.keep:
-        raise CaseError("--keep", "names the measured gear of --measured SET; give --measured too")
+        raise InputError("--keep", "names the measured gear of --measured SET; give --measured too")
     return pair, torques, model, tolerances, design
 
 
 def _check_counts(args) -> None:
-    """--samples, --seed, --workers and --speed-rpm in range (a one-line `CaseError` naming the option)."""
-    from ..errors import CaseError
+    """--samples, --seed, --workers and --speed-rpm in range (a one-line `InputError` naming the option)."""
+    from ..errors import InputError
     if not 1 <= args.samples <= MAX_SAMPLES:
-        raise CaseError("--samples", f"must be a whole number 1 .. {MAX_SAMPLES}, got {args.samples}")
+        raise InputError("--samples", f"must be a whole number 1 .. {MAX_SAMPLES}, got {args.samples}")
     if not 0 <= args.seed < 2**63:
-        raise CaseError("--seed", f"must be a whole number 0 .. 2**63 - 1, got {args.seed}")
+        raise InputError("--seed", f"must be a whole number 0 .. 2**63 - 1, got {args.seed}")
     if args.workers is not None and not 1 <= args.workers <= 256:
-        raise CaseError("--workers", f"must be 1 .. 256, got {args.workers}")
+        raise InputError("--workers", f"must be 1 .. 256, got {args.workers}")
     if args.speed_rpm:
         from ..errors import positive_values
         positive_values("--speed-rpm", args.speed_rpm, "r/min", "speeds")
@@ -169,7 +169,7 @@ def _solve(case, args, pair, torques, model, tolerances, design):
     """The tolerance study of the options, with its announcements and a progress bar."""
     import warnings
 
-    from ..errors import CaseError
+    from ..errors import InputError
     from ..gear.load import load_warnings
     from ..tolerance import run_tolerance_study
     from .progress import progress_bar
@@ -195,10 +195,10 @@ def _solve(case, args, pair, torques, model, tolerances, design):
                                         scheduler=args.scheduler, progress=bar, announce=announce,
                                         design=design,
                                         speeds_rpm=args.speed_rpm)
-    except CaseError as exc:
+    except InputError as exc:
         if exc.field in ("workers", "scheduler", "speeds_rpm", "speed_rpm"):
             flag = "--speed-rpm" if exc.field.startswith("speed") else f"--{exc.field}"
-            raise CaseError(flag, str(exc).split(": ", 1)[-1]) from None
+            raise InputError(flag, str(exc).split(": ", 1)[-1]) from None
         raise
     return study
 
@@ -240,20 +240,20 @@ def _measured(case, name: str, keep: str | None, tolerances):
     flanks (zero tolerances), the other gear is drawn from its modifications."""
     from dataclasses import replace
 
-    from ..errors import CaseError, renamed
+    from ..errors import InputError, renamed
     from ..tolerance import GearTolerances
     with renamed({"errors": "--measured"}):
         es = case.errors(name)
     measured = [g for g in ("pinion", "wheel") if getattr(es, g).flanks is not None]
     if not measured:
-        raise CaseError("--measured", f"error set {name!r} has no measured gear (a [errors.{name}.pinion|wheel]"
+        raise InputError("--measured", f"error set {name!r} has no measured gear (a [errors.{name}.pinion|wheel]"
                                       ".measurement table)")
     if keep is None and len(measured) == 2:
-        raise CaseError("--keep", f"both gears of error set {name!r} are measured: say which one to keep (--keep "
+        raise InputError("--keep", f"both gears of error set {name!r} are measured: say which one to keep (--keep "
                                   "pinion or --keep wheel); the other is drawn")
     keep = keep or measured[0]
     if keep not in measured:
-        raise CaseError("--keep", f"the {keep} of error set {name!r} is not measured (measured: {measured[0]})")
+        raise InputError("--keep", f"the {keep} of error set {name!r} is not measured (measured: {measured[0]})")
     drawn = "wheel" if keep == "pinion" else "pinion"
     design = replace(es, name=f"{name} (measured {keep})", **{drawn: case.modifications[drawn]})
     return design, replace(tolerances, **{keep: GearTolerances()})

@@ -364,8 +364,8 @@ def make_compliance(pair: GearPair, model: str = "analytic", coupling_length: fl
         from .fe.compliance import fe_flank_compliance  # optional part: needs scikit-fem
         options.setdefault("body", True)
         return (fe_flank_compliance(pair, pair.pinion, **options), fe_flank_compliance(pair, pair.wheel, **options))
-    from ..errors import CaseError
-    raise CaseError("ltca.compliance", f"must be 'analytic' or 'fe', got {model!r}")
+    from ..errors import InputError
+    raise InputError("ltca.compliance", f"must be 'analytic' or 'fe', got {model!r}")
 
 
 __all__ = ["FlankCompliance", "SliceCompliance", "pair_flexibility", "face_coupling", "slice_compliance",

@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 
-from ..errors import CaseError, ConvergenceError
+from ..errors import ConvergenceError, InputError
 from ..gear.geometry import GearPair
 from ..threads import single_blas_thread
 from .compliance import pair_flexibility
@@ -69,7 +69,7 @@ class PositionBuilder:
         grid, pair = self.grid, self.pair
         j, k = np.nonzero(self.active[p])
         if j.size == 0:
-            raise CaseError("ltca", f"no contact at pinion angle {grid.pinion_angle[p]:.6f} rad (check the geometry)")
+            raise InputError("ltca", f"no contact at pinion angle {grid.pinion_angle[p]:.6f} rad (check the geometry)")
         r1, r2 = self.pinion_roll[p, j, k], self.wheel_roll[p, j, k]
         pin, whl = self.compliance
         lam = pair_flexibility(pin, whl, self.pinion_tooth[p, j], self.wheel_tooth[p, j], r1, r2, grid.face[k],
@@ -143,9 +143,9 @@ def ltca_workers(solves: int) -> int:
         try:
             value = int(env)
         except ValueError:
-            raise CaseError("HELIXDYN_WORKERS", f"must be a whole number >= 1, got {env!r}") from None
+            raise InputError("HELIXDYN_WORKERS", f"must be a whole number >= 1, got {env!r}") from None
         if value < 1:
-            raise CaseError("HELIXDYN_WORKERS", f"must be a whole number >= 1, got {env!r}")
+            raise InputError("HELIXDYN_WORKERS", f"must be a whole number >= 1, got {env!r}")
         wanted = value
     elif solves < PARALLEL_MIN_SOLVES:
         return 1

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numbers
 
-from ..errors import CaseError, renamed, unknown_key
+from ..errors import InputError, renamed, unknown_key
 from ..schema import Field, parse_table
 from .metrics import CONSTRAINTS, OBJECTIVES, QUANTITIES
 from .problem import ROBUST_VARY, SPECTRUM, STATISTICS
@@ -83,13 +83,13 @@ def _parameter(value, path, factor, signed=False):
             and all(isinstance(v, numbers.Real) and not isinstance(v, bool) for v in value)):
         values = [float(v) for v in value]
         if not values[0] < values[1]:
-            raise CaseError(path, f"empty range [{values[0]:g}, {values[1]:g}] {unit}: the lower bound must be below "
+            raise InputError(path, f"empty range [{values[0]:g}, {values[1]:g}] {unit}: the lower bound must be below "
                                   "the upper one")
     else:
-        raise CaseError(path, f"must be a number (fixed) or a range [low, high] (free), got {value!r}")
+        raise InputError(path, f"must be a number (fixed) or a range [low, high] (free), got {value!r}")
     low = values[0]
     if not signed and (low < 0 or (unit == "mm" and low == 0)):
-        raise CaseError(path, f"must be {'> 0' if unit == 'mm' else '>= 0'} {unit}, got {low:g}")
+        raise InputError(path, f"must be {'> 0' if unit == 'mm' else '>= 0'} {unit}, got {low:g}")
     out = [v * factor for v in values]
     return out[0] if len(out) == 1 else tuple(out)
 
@@ -106,12 +106,12 @@ def _modifications(raw, case):
                 raise unknown_key(f"design.{gear}", kind, KINDS)
             fields = {k: f for k, f in MODIFICATION.items() if k == "shape" or k.split("_")[0] in KINDS[kind]}
             if not isinstance(body, dict):
-                raise CaseError(path, f"must be a table, got {body!r}")
+                raise InputError(path, f"must be a table, got {body!r}")
             for key in body:
                 if key not in fields:
                     raise unknown_key(path, key, fields)
             if "amount_um" not in body:
-                raise CaseError(f"{path}.amount_um", "is required (a number or a range [low, high])")
+                raise InputError(f"{path}.amount_um", "is required (a number or a range [low, high])")
             values = {p: _parameter(body[f"{p}_{UNITS[p][0]}"], f"{path}.{p}_{UNITS[p][0]}", 1 / UNITS[p][1],
                                     signed=kind == "helix_slope" and p == "amount")
                       for p in KINDS[kind] if f"{p}_{UNITS[p][0]}" in body}
@@ -119,7 +119,7 @@ def _modifications(raw, case):
                 own = [getattr(case.modifications[g], kind) for g in (("pinion", "wheel") if gear == "both"
                                                                       else (gear,))]
                 if own[0] is None or any(c is None or c.length != own[0].length for c in own):
-                    raise CaseError(f"{path}.length_mm", "is required (a number or a range [low, high]): the case "
+                    raise InputError(f"{path}.length_mm", "is required (a number or a range [low, high]): the case "
                                                          f"has no [modifications] {kind} length to take")
                 values["length"] = own[0].length
             shape = parse_table({"shape": body.get("shape", "linear")}, path, {"shape": MODIFICATION["shape"]})
@@ -149,11 +149,11 @@ def design_problem(case, **changes):
     from .problem import DesignProblem, Robust
     from .variables import DesignSpace
     if "design" not in case.raw:
-        raise CaseError("design", "the case has no [design] table (see docs/design.md)")
+        raise InputError("design", "the case has no [design] table (see docs/design.md)")
     d = parse_table(case.raw["design"], "design", DESIGN)
     mods = _modifications(d, case)
     if not mods:
-        raise CaseError("design", f"name a modification to design: a table [design.pinion|wheel|both.<kind>] "
+        raise InputError("design", f"name a modification to design: a table [design.pinion|wheel|both.<kind>] "
                                   f"({', '.join(KINDS)})")
     with renamed({"errors": "design.errors"}):
         base = case.errors(d["errors"])
@@ -162,7 +162,7 @@ def design_problem(case, **changes):
         r = parse_table(d["robust"], "design.robust", ROBUST)
         mis = r["misalignment"] or [0.0, 0.0]
         if len(mis) != 2:
-            raise CaseError("design.robust.misalignment_um", f"needs two bounds [in_plane, out_of_plane], got {mis}")
+            raise InputError("design.robust.misalignment_um", f"needs two bounds [in_plane, out_of_plane], got {mis}")
         with renamed(lambda f: f"design.robust.{f}"):
             tol = ToleranceModel.from_grades(case.pair, r["grade"], r["wheel_grade"], distribution=r["distribution"],
                                              vary=tuple(r["vary"]), in_plane_misalignment=mis[0],

@@ -42,7 +42,7 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from ..errors import CaseError
+from ..errors import InputError
 from .series import MeshSeries
 
 __all__ = ["DynamicSystem"]
@@ -137,7 +137,7 @@ class DynamicSystem:
         if self.mesh_period is None:
             self.mesh_period = self.mesh.period
         if not self.speed > 0:
-            raise CaseError("speed", f"pinion speed must be > 0 rad/s, got {self.speed!r}")
+            raise InputError("speed", f"pinion speed must be > 0 rad/s, got {self.speed!r}")
 
     # ---- derived quantities -------------------------------------------------------------------------------
     @property
@@ -254,9 +254,9 @@ class DynamicSystem:
         from ..system.modal import damping_matrix, solve_modes
         speed_rpm = float(speed_rpm)
         if not np.isfinite(speed_rpm) or speed_rpm <= 0:
-            raise CaseError("speed_rpm", f"pinion speed must be > 0 r/min, got {speed_rpm:g}")
+            raise InputError("speed_rpm", f"pinion speed must be > 0 r/min, got {speed_rpm:g}")
         if model.mesh is None:
-            raise CaseError("system.mesh", "the dynamics need a mesh")
+            raise InputError("system.mesh", "the dynamics need a mesh")
         series = excitation if isinstance(excitation, MeshSeries) else \
             MeshSeries.from_excitation(excitation, harmonics=harmonics, tolerance=tolerance)
         torque = float(series.torque if isinstance(excitation, MeshSeries) else excitation.torque)

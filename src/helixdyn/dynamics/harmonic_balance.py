@@ -25,7 +25,7 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from ..errors import CaseError
+from ..errors import InputError
 from ..threads import single_blas_thread
 from .solution import ParametricInstabilityWarning, PeriodicResponse, position_force
 
@@ -153,7 +153,7 @@ def solve_harmonic_balance(system, harmonics=None, samples_per_period=None, stab
     s = system
     H = s.mesh.response_harmonics() if harmonics is None else int(harmonics)
     if H < 0:
-        raise CaseError("harmonics", f"must be >= 0, got {H}")
+        raise InputError("harmonics", f"must be >= 0, got {H}")
     n_t = _record_length(s, H, samples_per_period)
     w0 = s.fundamental
     c_m = s.mesh_damping
@@ -211,7 +211,7 @@ def _record_length(s, H, samples_per_period) -> int:
         n_t = max(s.mesh.samples, 1) * -(-(2 * H + 2) // max(s.mesh.samples, 1))
     n_t += n_t % 2
     if n_t < 2 * H + 2:
-        raise CaseError("samples_per_period", f"{samples_per_period} is below 2H+2 = {2 * H + 2} for H = {H}")
+        raise InputError("samples_per_period", f"{samples_per_period} is below 2H+2 = {2 * H + 2} for H = {H}")
     return n_t
 
 

@@ -33,7 +33,7 @@ import math
 
 import numpy as np
 
-from ..errors import CaseError
+from ..errors import InputError
 
 __all__ = ["MESH_STIFFNESS", "TANGENT_STEP", "check_mesh_stiffness", "tangent_torques", "tangent_ltca",
            "tangent_inputs", "keep_secant_damping"]
@@ -43,9 +43,9 @@ TANGENT_STEP = 0.05  # relative load step h of the central difference for k_t
 
 
 def check_mesh_stiffness(value) -> str:
-    """``"secant"`` or ``"tangent"``; `CaseError` (field ``mesh_stiffness``) otherwise."""
+    """``"secant"`` or ``"tangent"``; `InputError` (field ``mesh_stiffness``) otherwise."""
     if value not in MESH_STIFFNESS:
-        raise CaseError("mesh_stiffness", f"{value!r} (allowed: secant, tangent)")
+        raise InputError("mesh_stiffness", f"{value!r} (allowed: secant, tangent)")
     return value
 
 
@@ -58,7 +58,7 @@ def tangent_torques(torques, step=TANGENT_STEP) -> np.ndarray:
 def _index(values, x, field):
     j = int(np.argmin(np.abs(values - x)))
     if not np.isclose(values[j], x, rtol=1e-9, atol=0.0):
-        raise CaseError(field, f"{x:g} N m is not an LTCA torque (the tangent mesh needs T and T(1 ± h), "
+        raise InputError(field, f"{x:g} N m is not an LTCA torque (the tangent mesh needs T and T(1 ± h), "
                                f"h = {TANGENT_STEP:g}; run the LTCA at `tangent_torques`)")
     return j
 
@@ -84,7 +84,7 @@ def tangent_ltca(ltca, torques, step=TANGENT_STEP):
         is taken (`run.operating_point`, `run.run_dynamics`).
     """
     if not (isinstance(step, (int, float)) and math.isfinite(step) and 0 < step < 1):
-        raise CaseError("tangent_step", f"must be a number in (0, 1), got {step!r}")
+        raise InputError("tangent_step", f"must be a number in (0, 1), got {step!r}")
     lt = np.asarray(ltca.torque.values, float)
     P = np.asarray(ltca.mesh_force.values, float)
     xi = np.asarray(ltca.lste.values, float)
@@ -95,7 +95,7 @@ def tangent_ltca(ltca, torques, step=TANGENT_STEP):
         b = _index(lt, T * (1.0 + step), "torque")
         k = (P[b] - P[a]) / (xi[b] - xi[a])
         if not np.all(np.isfinite(k) & (k > 0)):
-            raise CaseError("torque", f"{T:g} N m: the LTCA approach does not increase with the load "
+            raise InputError("torque", f"{T:g} N m: the LTCA approach does not increase with the load "
                                       "(no positive tangent mesh stiffness)")
         rows.append((j, k, xi[j] - P[j] / k))
     out = ltca.isel(torque=[r[0] for r in rows]).copy()

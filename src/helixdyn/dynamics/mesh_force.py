@@ -29,7 +29,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import CaseError
+from ..errors import InputError
 
 __all__ = ["MeshForceTable", "table_torques", "GRID", "TABLE_FRACTIONS"]
 
@@ -94,9 +94,9 @@ class MeshForceTable:
         n = th.size
         N = int(steps_per_period)
         if N % n:
-            raise CaseError("steps_per_mesh", f"{N} steps per cycle is not a multiple of the LTCA's {n} positions")
+            raise InputError("steps_per_mesh", f"{N} steps per cycle is not a multiple of the LTCA's {n} positions")
         if abs(th[0]) > 1e-12 * max(abs(th[1] - th[0]), 1.0):
-            raise CaseError("ltca", "the LTCA table must start at pinion angle 0")
+            raise InputError("ltca", "the LTCA table must start at pinion angle 0")
         P = np.asarray(ltca.mesh_force.values, float)
         order = np.argsort(P)
         P = P[order]
@@ -127,7 +127,7 @@ class MeshForceTable:
         W_e ≈ P + k_t (δ − ξ(θ, P)) = k_t (δ − e_t), e_t = ξ(θ, P) − P / k_t."""
         j = int(np.argmin(np.abs(self.torques - float(torque))))
         if not np.isclose(self.torques[j], torque, rtol=1e-9):
-            raise CaseError("torque", f"{torque:g} N m is not an LTCA torque of the force table")
+            raise InputError("torque", f"{torque:g} N m is not an LTCA torque of the force table")
         k = self.knots_slope[:, j + 1]
         return k, self.knots_approach[:, j + 1] - self.knots_force[j + 1] / k
 

@@ -26,7 +26,7 @@ import warnings
 import numpy as np
 import scipy.linalg as sla
 
-from ..errors import CaseError
+from ..errors import InputError
 from ..threads import single_blas_thread
 from .solution import PeriodicResponse
 
@@ -36,7 +36,7 @@ __all__ = ["integrate_newmark", "integrate_newmark_direct", "newmark_coefficient
 def newmark_coefficients(step, alpha=0.0):
     """(β, γ, a₀, a₂, a₃) of HHT-α with time step ``step`` [s]; α = 0 is average acceleration."""
     if not -1.0 / 3.0 - 1e-12 <= alpha <= 0.0:
-        raise CaseError("alpha", f"HHT-α needs −1/3 ≤ α ≤ 0, got {alpha:g}")
+        raise InputError("alpha", f"HHT-α needs −1/3 ≤ α ≤ 0, got {alpha:g}")
     beta = (1.0 - alpha) ** 2 / 4.0
     gamma = (1.0 - 2.0 * alpha) / 2.0
     return beta, gamma, 1.0 / (beta * step**2), 1.0 / (beta * step), 1.0 / (2.0 * beta) - 1.0
@@ -52,13 +52,13 @@ def _torque_ratio(system, torque_history):
     elif s.model is not None:
         F1 = s.model.torque_load(1.0)[s.free]
     else:
-        raise CaseError("torque_history", "the system has no torque to scale its load by")
+        raise InputError("torque_history", "the system has no torque to scale its load by")
     if callable(torque_history):
         f = torque_history
     else:
         tt, TT = (np.asarray(a, float) for a in torque_history)
         if tt.ndim != 1 or tt.shape != TT.shape or tt.size < 2 or np.any(np.diff(tt) <= 0):
-            raise CaseError("torque_history", "needs increasing times [s] and torques [N m] of equal length")
+            raise InputError("torque_history", "needs increasing times [s] and torques [N m] of equal length")
         f = lambda t: np.interp(t, tt, TT)  # noqa: E731
     return (lambda t: np.asarray(f(np.asarray(t, float)), float)), F1
 
@@ -72,7 +72,7 @@ def _extra_force(s, force):
     if vec.shape == (s.n_dof,):
         vec = vec[s.free]
     if vec.shape != (s.n_free,):
-        raise CaseError("force", f"the load vector needs {s.n_dof} (all) or {s.n_free} (free) DOF values")
+        raise InputError("force", f"the load vector needs {s.n_dof} (all) or {s.n_free} (free) DOF values")
     if not callable(hist):
         tt, gg = (np.asarray(a, float) for a in hist)
         hist = (lambda t, tt=tt, gg=gg: np.interp(t, tt, gg))  # noqa: E731
@@ -91,11 +91,11 @@ def _initial_state(s, start, k0, e0, F0, static):
     elif isinstance(start, str) and start == "rest":
         q, v = np.zeros(n), np.zeros(n)
     elif isinstance(start, str):
-        raise CaseError("start", f"'{start}' (allowed: static, rest, or a (displacement, velocity) pair)")
+        raise InputError("start", f"'{start}' (allowed: static, rest, or a (displacement, velocity) pair)")
     else:
         q, v = (np.asarray(a, float).copy() for a in start)
         if q.shape != (n,) or v.shape != (n,):
-            raise CaseError("start", f"initial displacement and velocity need {n} free-DOF values")
+            raise InputError("start", f"initial displacement and velocity need {n} free-DOF values")
     return q, v
 
 
@@ -148,7 +148,7 @@ def integrate_newmark(system, *, steps_per_mesh=128, steps_per_period=None, alph
         steps_per_period = int(round(steps_per_mesh * meshes))
     N = int(steps_per_period)
     if N < 4:
-        raise CaseError("steps_per_period", f"needs at least 4 steps per excitation period, got {N}")
+        raise InputError("steps_per_period", f"needs at least 4 steps per excitation period, got {N}")
     T = s.period_time
     h = T / N
     beta, gamma, a0, a2, a3 = newmark_coefficients(h, alpha)
@@ -218,7 +218,7 @@ def integrate_newmark(system, *, steps_per_mesh=128, steps_per_period=None, alph
         transient = duration is not None
         if transient:
             if not duration > 0:
-                raise CaseError("duration", f"must be > 0 s, got {duration!r}")
+                raise InputError("duration", f"must be > 0 s, got {duration!r}")
             total = int(np.ceil(duration / h - 1e-9))
         else:
             total = N * int(max_periods + record_periods)

@@ -33,7 +33,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg as sla
 
-from ..errors import CaseError
+from ..errors import InputError
 from ..threads import single_blas_thread
 from .mesh_force import GRID, TABLE_FRACTIONS, MeshForceTable, table_torques  # noqa: F401 (re-exported)
 
@@ -237,7 +237,7 @@ def _mesh_law(red, table, linear):
     if linear:
         return (None, None, None, None), list(zip(red.k_linear.tolist(), red.error.tolist()))
     if table.steps != red.error.size:
-        raise CaseError("steps_per_mesh", "the force table and the reduced system use different step grids")
+        raise InputError("steps_per_mesh", "the force table and the reduced system use different step grids")
     return (table.start.tolist(), table.step.tolist(), table.force.tolist(), table.end_slope.tolist()), None
 
 

@@ -11,7 +11,7 @@ import time as _time
 
 import numpy as np
 
-from ..errors import CaseError
+from ..errors import InputError
 from .nonlinear import (
     CUTOFF_HZ,
     NL_QUANTITIES,
@@ -96,7 +96,7 @@ def sweep_nonlinear(case, speeds, torques, errors, *, workers=1, scheduler=None,
     start = _time.perf_counter()
     for d in directions:
         if d not in ("up", "down"):
-            raise CaseError("directions", f"{d!r} (allowed: up, down)")
+            raise InputError("directions", f"{d!r} (allowed: up, down)")
     own_ltca = ltca is None
     if ltca is None:
         from ..contact.ltca import run_ltca
@@ -104,7 +104,7 @@ def sweep_nonlinear(case, speeds, torques, errors, *, workers=1, scheduler=None,
     lt = np.asarray(ltca.torque.values, float)
     missing = [t for t in torques if not np.any(np.isclose(lt, t, rtol=1e-9))]
     if missing:
-        raise CaseError("torque", f"{missing[0]:g} N m is not among the LTCA torques of the force-approach table")
+        raise InputError("torque", f"{missing[0]:g} N m is not among the LTCA torques of the force-approach table")
     ltca_seconds = _time.perf_counter() - start
     mesh_periods = int(ltca.attrs.get("mesh_periods", 1))
     N = int(steps_per_mesh) * mesh_periods

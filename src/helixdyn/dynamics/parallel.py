@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import os
 
-from ..errors import CaseError, HelixdynError
+from ..errors import HelixdynError, InputError
 
 __all__ = ["map_blocks", "default_workers", "worker_count", "ClusterError", "CONNECT_TIMEOUT"]
 
@@ -50,9 +50,9 @@ def check_workers(workers) -> int:
     try:
         w = int(workers)
     except (TypeError, ValueError):
-        raise CaseError("workers", f"must be a whole number >= 1, got {workers!r}") from None
+        raise InputError("workers", f"must be a whole number >= 1, got {workers!r}") from None
     if w != workers or w < 1:
-        raise CaseError("workers", f"must be a whole number >= 1, got {workers!r}")
+        raise InputError("workers", f"must be a whole number >= 1, got {workers!r}")
     return w
 
 
@@ -60,7 +60,7 @@ def _distributed():
     try:
         import distributed
     except ImportError:
-        raise CaseError("workers", "parallel runs need dask.distributed: pip install 'helixdyn[parallel]' "
+        raise InputError("workers", "parallel runs need dask.distributed: pip install 'helixdyn[parallel]' "
                                    "(or use workers=1)") from None
     return distributed
 
@@ -77,7 +77,7 @@ def connect(workers=1, scheduler=None):
             client = distributed.Client(address, timeout=CONNECT_TIMEOUT, set_as_default=False)
         except Exception as exc:  # OSError / TimeoutError / ValueError for a malformed address
             reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-            raise CaseError("scheduler", f"cannot reach the Dask scheduler at {address!r} within "
+            raise InputError("scheduler", f"cannot reach the Dask scheduler at {address!r} within "
                                          f"{CONNECT_TIMEOUT:g} s ({reason})") from None
         return client, None
     import dask
@@ -137,7 +137,7 @@ def map_blocks(function, shared, tasks, *, workers=1, scheduler=None, progress=N
             if progress is not None:
                 progress(done, total)
         return out
-    except (KeyboardInterrupt, CaseError):
+    except (KeyboardInterrupt, InputError):
         _cancel(client, futures)
         raise
     except Exception as exc:  # the cluster itself failed (scheduler gone, every worker lost): one line

@@ -19,7 +19,7 @@ import warnings
 
 import numpy as np
 
-from ..errors import CaseError, ConvergenceError, HelixdynError, distinct_positive_values, positive_values
+from ..errors import ConvergenceError, HelixdynError, InputError, distinct_positive_values, positive_values
 
 SOLVERS = {"hb": "harmonic_balance", "harmonic_balance": "harmonic_balance", "newmark": "newmark"}
 SAMPLES_PER_MESH = 64  # harmonic balance: time samples per mesh period of the reported record
@@ -77,7 +77,7 @@ def operating_point(case, torque, ltca=None, *, speed_rpm, harmonics=None, toler
     if ltca is not None:
         t = np.asarray(ltca["torque"].values, float)
         if not t.min() * (1 - 1e-9) <= torque <= t.max() * (1 + 1e-9):
-            raise CaseError("torque", f"{torque:g} N m is outside the LTCA torques {t.min():g} .. {t.max():g} N m")
+            raise InputError("torque", f"{torque:g} N m is outside the LTCA torques {t.min():g} .. {t.max():g} N m")
     point = pipeline_point(case, torque, errors=errors, ltca=ltca, cache=cache, ltca_settings=ltca_settings)
     model, excitation, rolling = point.model, point.excitation, point.rolling_stiffness
     d = model.settings.damping
@@ -230,31 +230,31 @@ def run_dynamics(case, speed_rpm=None, torques=None, errors=None, solver="hb", h
 
 
 def _checked_inputs(case, solver, on_unstable, speed_rpm, torques, harmonics, samples_per_mesh, steps_per_mesh):
-    """The case (loaded by name), the solver's key, the speed and the torques, each checked (`CaseError`)."""
+    """The case (loaded by name), the solver's key, the speed and the torques, each checked (`InputError`)."""
     from ..case import load_case
     if isinstance(case, str):
         case = load_case(case)
     key = SOLVERS.get(str(solver).lower())
     if key is None:
-        raise CaseError("solver", f"unknown solver {solver!r} (allowed: hb, newmark)")
+        raise InputError("solver", f"unknown solver {solver!r} (allowed: hb, newmark)")
     if on_unstable not in ("error", "warn"):
-        raise CaseError("on_unstable", f"{on_unstable!r} (allowed: error, warn)")
+        raise InputError("on_unstable", f"{on_unstable!r} (allowed: error, warn)")
     settings = _system_settings(case)
     if speed_rpm is None:
         speed_rpm = settings.speed_rpm
         if not speed_rpm:
-            raise CaseError("speed_rpm", "give a pinion speed (system.power.speed_rpm or --speed-rpm)")
+            raise InputError("speed_rpm", "give a pinion speed (system.power.speed_rpm or --speed-rpm)")
     speed_rpm = positive_values("speed_rpm", [speed_rpm], "r/min", "speed")[0]
     if torques is None:
         if settings.torque is None:
-            raise CaseError("torque", "give output torques (system.power.torque_Nm or --torque)")
+            raise InputError("torque", "give output torques (system.power.torque_Nm or --torque)")
         torques = [settings.torque]
     torques = list(distinct_positive_values("torque", list(np.atleast_1d(np.asarray(torques, dtype=object)))))
     if harmonics is not None and (int(harmonics) != harmonics or harmonics < 1):
-        raise CaseError("harmonics", f"must be an integer >= 1, got {harmonics!r}")
+        raise InputError("harmonics", f"must be an integer >= 1, got {harmonics!r}")
     for name, value in (("samples_per_mesh", samples_per_mesh), ("steps_per_mesh", steps_per_mesh)):
         if int(value) != value or value < 8:
-            raise CaseError(name, f"must be an integer >= 8, got {value!r}")
+            raise InputError(name, f"must be an integer >= 8, got {value!r}")
     return case, key, speed_rpm, torques
 
 
@@ -264,7 +264,7 @@ def _check_given_ltca(ltca, errors) -> None:
         name = errors if isinstance(errors, str) else getattr(errors, "name", None)
         given = ltca.attrs.get("error_set")
         if given is not None and name is not None and name != given:
-            raise CaseError("errors", f"'{name}' contradicts the error set '{given}' of the given LTCA")
+            raise InputError("errors", f"'{name}' contradicts the error set '{given}' of the given LTCA")
 
 
 def _ltca_info(case, ltca, ops, errors, torques):

@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import CaseError
+from ..errors import InputError
 
 __all__ = ["MeshSeries"]
 
@@ -167,14 +167,14 @@ class MeshSeries:
         e = np.asarray(error, float)
         N = th.size
         if N < 3 or k.shape != (N,) or e.shape != (N,):
-            raise CaseError("mesh excitation", f"needs ≥ 3 uniform samples of k_m and e_m per cycle, got {N}")
+            raise InputError("mesh excitation", f"needs ≥ 3 uniform samples of k_m and e_m per cycle, got {N}")
         if not np.all(np.isfinite(k)) or not np.all(np.isfinite(e)):
-            raise CaseError("mesh excitation", "k_m or e_m contains NaN (LTCA did not converge at some position)")
+            raise InputError("mesh excitation", "k_m or e_m contains NaN (LTCA did not converge at some position)")
         if np.any(k <= 0):
-            raise CaseError("mesh excitation", f"k_m must be > 0 at every angle, minimum {k.min():.4g} N/m")
+            raise InputError("mesh excitation", f"k_m must be > 0 at every angle, minimum {k.min():.4g} N/m")
         step = th[1] - th[0]
         if np.max(np.abs(np.diff(th) - step)) > 1e-9 * abs(step) * N:
-            raise CaseError("mesh excitation", "pinion angles must be uniform")
+            raise InputError("mesh excitation", "pinion angles must be uniform")
         period = step * N
         # c_n of the trigonometric interpolant, referred to θ = 0 (the table may start elsewhere)
         Hmax = (N - 1) // 2
@@ -189,7 +189,7 @@ class MeshSeries:
         else:
             H = int(harmonics)
             if not 0 <= H <= Hmax:
-                raise CaseError("harmonics", f"{H} is outside 0 .. {Hmax} (the table has {N} points per cycle)")
+                raise InputError("harmonics", f"{H} is outside 0 .. {Hmax} (the table has {N} points per cycle)")
         return cls(float(period), H, ck[:H + 1], ce[:H + 1],
                    {"stiffness": float(tk[H]), "error": float(te[H]), "tolerance": float(tolerance),
                     "max_harmonics": Hmax}, N, float(torque), th.copy())

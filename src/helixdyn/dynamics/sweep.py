@@ -34,7 +34,7 @@ import time as _time
 
 import numpy as np
 
-from ..errors import SPEED_LIMITS_RPM, CaseError, distinct_positive_values
+from ..errors import SPEED_LIMITS_RPM, InputError, distinct_positive_values
 from ..threads import single_blas_thread
 from .sweep_point import (  # noqa: F401 (re-exported)
     QUANTITIES,
@@ -60,26 +60,27 @@ MAX_SPEEDS = 100_000
 def speed_grid(start, stop, step) -> np.ndarray:
     """Pinion speeds start, start+step, ..., stop [r/min] (stop included when on the grid).
 
-    Raises `CaseError` (field ``speed_rpm``) for an empty or reversed range, a step ≤ 0 and speeds ≤ 0.
+    Raises `InputError` (field ``speed_rpm``) for an empty or reversed range, a step ≤ 0 and speeds ≤ 0.
     """
     try:
         a, b, h = (float(x) for x in (start, stop, step))
     except (TypeError, ValueError):
-        raise CaseError("speed_rpm", f"start, stop and step must be numbers, got {start!r}:{stop!r}:{step!r}") from None
+        raise InputError("speed_rpm",
+                         f"start, stop and step must be numbers, got {start!r}:{stop!r}:{step!r}") from None
     if not all(math.isfinite(x) for x in (a, b, h)):
-        raise CaseError("speed_rpm", f"start, stop and step must be finite, got {a:g}:{b:g}:{h:g}")
+        raise InputError("speed_rpm", f"start, stop and step must be finite, got {a:g}:{b:g}:{h:g}")
     if a <= 0:
-        raise CaseError("speed_rpm", f"speeds must be > 0 r/min, the range starts at {a:g}")
+        raise InputError("speed_rpm", f"speeds must be > 0 r/min, the range starts at {a:g}")
     if h <= 0:
-        raise CaseError("speed_rpm", f"the step must be > 0 r/min, got {h:g}")
+        raise InputError("speed_rpm", f"the step must be > 0 r/min, got {h:g}")
     if b < a:
-        raise CaseError("speed_rpm", f"reversed range {a:g}:{b:g} (stop must be >= start)")
+        raise InputError("speed_rpm", f"reversed range {a:g}:{b:g} (stop must be >= start)")
     lo, hi = SPEED_LIMITS_RPM
     if a < lo or b > hi:
-        raise CaseError("speed_rpm", f"speeds must be within {lo:g} .. {hi:g} r/min, got {a:g}:{b:g}")
+        raise InputError("speed_rpm", f"speeds must be within {lo:g} .. {hi:g} r/min, got {a:g}:{b:g}")
     n = int(math.floor((b - a) / h * (1 + 1e-12) + 1e-9)) + 1  # counted before anything is allocated
     if n > MAX_SPEEDS:
-        raise CaseError("speed_rpm", f"{a:g}:{b:g}:{h:g} is {n:.3g} speeds, more than the {MAX_SPEEDS} of one sweep; "
+        raise InputError("speed_rpm", f"{a:g}:{b:g}:{h:g} is {n:.3g} speeds, more than the {MAX_SPEEDS} of one sweep; "
                                      f"use a larger step (e.g. {(b - a) / 400:.3g} r/min for 400 speeds)")
     return a + h * np.arange(n)
 
@@ -89,15 +90,15 @@ def check_speeds(speeds_rpm) -> np.ndarray:
     try:
         s = np.atleast_1d(np.asarray(speeds_rpm, float)).ravel()
     except (TypeError, ValueError):
-        raise CaseError("speed_rpm", f"speeds must be numbers in r/min, got {speeds_rpm!r}") from None
+        raise InputError("speed_rpm", f"speeds must be numbers in r/min, got {speeds_rpm!r}") from None
     if s.size == 0:
-        raise CaseError("speed_rpm", "no speeds given (empty range)")
+        raise InputError("speed_rpm", "no speeds given (empty range)")
     if not np.all(np.isfinite(s)):
-        raise CaseError("speed_rpm", f"speeds must be finite, got {s[~np.isfinite(s)][0]:g}")
+        raise InputError("speed_rpm", f"speeds must be finite, got {s[~np.isfinite(s)][0]:g}")
     if np.any(s <= 0):
-        raise CaseError("speed_rpm", f"speeds must be > 0 r/min, got {s[s <= 0][0]:g}")
+        raise InputError("speed_rpm", f"speeds must be > 0 r/min, got {s[s <= 0][0]:g}")
     if s.size > 1 and np.any(np.diff(s) <= 0):
-        raise CaseError("speed_rpm", "speeds must be distinct and increasing")
+        raise InputError("speed_rpm", "speeds must be distinct and increasing")
     return s
 
 
@@ -171,24 +172,24 @@ def run_sweep(case, speeds_rpm=None, torques=None, errors="short", mesh="linear"
     if isinstance(case, str):
         case = load_case(case)
     if mesh not in ("linear", "nonlinear"):
-        raise CaseError("mesh", f"{mesh!r} (allowed: linear, nonlinear)")
+        raise InputError("mesh", f"{mesh!r} (allowed: linear, nonlinear)")
     from .linearisation import check_mesh_stiffness
     check_mesh_stiffness(mesh_stiffness)
     if mesh == "nonlinear" and mesh_stiffness != "secant":
-        raise CaseError("mesh_stiffness", f"{mesh_stiffness!r} applies to the linear mesh only (mesh='nonlinear' "
+        raise InputError("mesh_stiffness", f"{mesh_stiffness!r} applies to the linear mesh only (mesh='nonlinear' "
                                           "takes the whole force-approach relation)")
     speeds = check_speeds(speed_grid(*DEFAULT_SPEEDS) if speeds_rpm is None else speeds_rpm)
     torques = _torques(DEFAULT_TORQUES if torques is None else torques)
     if scheduler is None:
         check_workers(workers)
     if harmonics is not None and (int(harmonics) != harmonics or harmonics < 1):
-        raise CaseError("harmonics", f"must be an integer >= 1, got {harmonics!r}")
+        raise InputError("harmonics", f"must be an integer >= 1, got {harmonics!r}")
     if int(samples_per_mesh) != samples_per_mesh or samples_per_mesh < 8:
-        raise CaseError("samples_per_mesh", f"must be an integer >= 8, got {samples_per_mesh!r}")
+        raise InputError("samples_per_mesh", f"must be an integer >= 8, got {samples_per_mesh!r}")
     hist = [float(x) for x in history_speeds_rpm]
     missing = [x for x in hist if not np.any(speeds == x)]
     if missing:
-        raise CaseError("history_speeds_rpm", f"{missing[0]:g} r/min is not a speed of the sweep grid")
+        raise InputError("history_speeds_rpm", f"{missing[0]:g} r/min is not a speed of the sweep grid")
     es = case.errors(errors) if not hasattr(errors, "pinion") else errors
     client, cluster = connect(workers, scheduler)  # before any work: an unreachable scheduler fails at once
     try:

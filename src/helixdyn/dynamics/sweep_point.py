@@ -15,7 +15,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from scipy.sparse.csgraph import reverse_cuthill_mckee
 
-from ..errors import CaseError
+from ..errors import InputError
 from ..threads import single_blas_thread
 from .harmonic_balance import _aligned, excitation_harmonics  # the single-point solver's pattern and excitation
 from .reduced import (
@@ -132,7 +132,7 @@ def build_context(op, harmonics=None, samples_per_mesh=SWEEP_SAMPLES_PER_MESH, m
     phase = np.mod(np.asarray(angle_p, float), s.mesh.period)
     index = np.round(phase / (s.mesh.period / n_t)).astype(int) % n_t
     if np.max(np.abs(th[index] - phase)) > 1e-9 * s.mesh.period:
-        raise CaseError("ltca", "the LTCA positions are not on a uniform grid from pinion angle 0")
+        raise InputError("ltca", "the LTCA positions are not on a uniform grid from pinion angle 0")
     k, e, _ = s.mesh.evaluate(th)
     ctx = TorqueContext(
         torque=float(s.torque), n=s.n_free, indices=indices, indptr=indptr, k_data=kd, m_data=md, c_data=cd,

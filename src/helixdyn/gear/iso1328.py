@@ -71,7 +71,7 @@ import math
 
 import numpy as np
 
-from ..errors import CaseError
+from ..errors import InputError
 from ..schema import check_number
 
 STEP_FACTOR = math.sqrt(2.0)
@@ -119,11 +119,11 @@ def range_mean_1995(field: str, value_mm: float, limits_mm) -> float:
     """Geometric mean [mm] of the limits of the ISO 1328-1:1995 size range holding ``value_mm``.
 
     Ranges are lower-limit-exclusive and upper-limit-inclusive, except the first one, which includes its
-    lower limit. Raises `CaseError` outside the tabulated span.
+    lower limit. Raises `InputError` outside the tabulated span.
     """
     limits = np.asarray(limits_mm, dtype=float)
     if not limits[0] <= value_mm <= limits[-1]:
-        raise CaseError(field, f"must be within {limits[0]:g}..{limits[-1]:g} mm for the ISO 1328-1:1995 "
+        raise InputError(field, f"must be within {limits[0]:g}..{limits[-1]:g} mm for the ISO 1328-1:1995 "
                                f"tables, got {value_mm:g}")
     upper = max(int(np.searchsorted(limits, value_mm, side="left")), 1)
     return float(math.sqrt(limits[upper - 1] * limits[upper]))
@@ -178,7 +178,7 @@ def tolerances_2013(normal_module_mm, reference_diameter_mm, face_width_mm, tole
                     rounded: bool = True) -> dict[str, float]:
     """ISO 1328-1:2013 tolerances [µm] for flank tolerance class 1..11, at the actual m_n, d, b [mm].
 
-    Raises `CaseError` outside the standard's range of application (no extrapolation). The totals
+    Raises `InputError` outside the standard's range of application (no extrapolation). The totals
     F_alphaT and F_betaT are root-sum-squares of the unrounded slope and form values; every value is then
     rounded by `round_tolerance` unless ``rounded=False``.
 
@@ -193,7 +193,7 @@ def tolerances_2013(normal_module_mm, reference_diameter_mm, face_width_mm, tole
     for field, value in (("normal_module_mm", m), ("reference_diameter_mm", d), ("face_width_mm", b)):
         low, high = APPLICATION_RANGE_2013_MM[field]
         if not low <= value <= high:
-            raise CaseError(field, f"must be within {low:g}..{high:g} mm (ISO 1328-1:2013 range of "
+            raise InputError(field, f"must be within {low:g}..{high:g} mm (ISO 1328-1:2013 range of "
                                    f"application), got {value:g}")
     factor = STEP_FACTOR ** (a - 5)
     profile_slope = (0.4 * m + 0.001 * d + 4.0) * factor

@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import CaseError, HelixdynError, distinct_positive_values
+from ..errors import HelixdynError, InputError, distinct_positive_values
 
 #: Gear pairs of the report's tolerance study (at the lightest and heaviest LTCA torque of the system's set)
 TOLERANCE_SAMPLES = 40
@@ -125,7 +125,7 @@ def _positive_list(field_name, values):
 def check_options(case, options: StudyOptions) -> StudyOptions:
     """Validate `options` against `case` before any work; returns them with the defaults resolved.
 
-    Raises `CaseError` naming the option, the value and what is allowed.
+    Raises `InputError` naming the option, the value and what is allowed.
     """
     from dataclasses import replace
 
@@ -141,35 +141,35 @@ def check_options(case, options: StudyOptions) -> StudyOptions:
                               ("sweep_errors", options.sweep_errors, True)):
         try:
             names[fld] = choose_errors(case, given, sweep=sweep)[0]
-        except CaseError as exc:
-            raise CaseError(fld, str(exc).split(": ", 1)[-1]) from None
+        except InputError as exc:
+            raise InputError(fld, str(exc).split(": ", 1)[-1]) from None
     dyn, swp = names["dynamics_errors"], names["sweep_errors"]
     dynamics_torques = choose_torques(case, dyn, options.dynamics_torques)[0]
     sweep_torques = choose_torques(case, swp, options.sweep_torques or options.torques, sweep=True)[0]
     if options.speed_rpm is not None:
         v = float(options.speed_rpm)
         if not (math.isfinite(v) and v > 0):
-            raise CaseError("speed_rpm", f"must be a finite pinion speed > 0 r/min, got {v:g}")
+            raise InputError("speed_rpm", f"must be a finite pinion speed > 0 r/min, got {v:g}")
     try:
         start, stop, step = (float(x) for x in choose_speeds(case, options.sweep_speeds)[0])
     except (TypeError, ValueError):
-        raise CaseError("sweep_speeds", f"must be start, stop, step in r/min, got {options.sweep_speeds!r}") from None
+        raise InputError("sweep_speeds", f"must be start, stop, step in r/min, got {options.sweep_speeds!r}") from None
     try:
         check_speeds(speed_grid(start, stop, step))
-    except CaseError as exc:
-        raise CaseError("sweep_speeds", str(exc).split(": ", 1)[-1]) from None
+    except InputError as exc:
+        raise InputError("sweep_speeds", str(exc).split(": ", 1)[-1]) from None
     if options.positions_per_mesh is not None:
         lo, hi = INTEGER_LIMITS["positions_per_mesh"]
         n = options.positions_per_mesh
         if int(n) != n or not lo <= n <= hi:
-            raise CaseError("positions_per_mesh", f"must be an integer in {lo}..{hi}, got {n!r}")
+            raise InputError("positions_per_mesh", f"must be an integer in {lo}..{hi}, got {n!r}")
     if int(options.workers) != options.workers or options.workers < 1:
-        raise CaseError("workers", f"must be an integer >= 1, got {options.workers!r}")
+        raise InputError("workers", f"must be an integer >= 1, got {options.workers!r}")
     if not 0 <= int(options.grade) <= 12:
-        raise CaseError("grade", f"ISO 1328-1:1995 grade must be 0..12, got {options.grade!r}")
+        raise InputError("grade", f"ISO 1328-1:1995 grade must be 0..12, got {options.grade!r}")
     n = options.tolerance_samples
     if isinstance(n, bool) or int(n) != n or n < 0 or n in (1, 2, 3):
-        raise CaseError("tolerance_samples", f"must be 0 (no tolerance study) or a whole number >= 4, got {n!r}")
+        raise InputError("tolerance_samples", f"must be 0 (no tolerance study) or a whole number >= 4, got {n!r}")
     return replace(options, torques=_positive_list("torques", options.torques), error_sets=chosen,
                    dynamics_errors=dyn, sweep_errors=swp,
                    dynamics_torques=_positive_list("dynamics_torques", dynamics_torques),
@@ -360,7 +360,7 @@ def _dynamics(case, options, ltca):
     from ..dynamics.run import run_dynamics
     speed = options.speed_rpm if options.speed_rpm is not None else _power(case)["speed"]
     if not speed:
-        raise CaseError("speed_rpm", "give a pinion speed (system.power.speed_rpm or --speed-rpm)")
+        raise InputError("speed_rpm", "give a pinion speed (system.power.speed_rpm or --speed-rpm)")
     torques = list(options.dynamics_torques)
     return run_dynamics(case, speed_rpm=float(speed), torques=torques, ltca=ltca, on_unstable="warn",
                         coarse_ltca=_coarse_ltca(case, ltca, torques, options.dynamics_errors))

@@ -21,7 +21,7 @@ import math
 
 import numpy as np
 
-from ..errors import CaseError, choose, renamed
+from ..errors import InputError, choose, renamed
 from ..schema import MATERIAL, parse_table
 from .bearing import RollingBearing
 from .case_schema import _DIAG, BEARING, DAMPING, GEAR_BLANK, LUMPED, MESH, POWER, SEGMENT, SHAFT, SYSTEM
@@ -31,7 +31,7 @@ from .settings import StructuralDamping, SystemSettings
 
 def _table(raw, path):
     if not isinstance(raw, dict):
-        raise CaseError(path, f"must be a table, got {raw!r}")
+        raise InputError(path, f"must be a table, got {raw!r}")
     return raw
 
 
@@ -39,20 +39,20 @@ def _shaft(raw, path, default_len):
     s = parse_table(raw, path, SHAFT)
     segs = s["segments"]
     if not isinstance(segs, list) or not segs:
-        raise CaseError(f"{path}.segments", "must be a non-empty list of {length_mm, outer_diameter_mm, ...}")
+        raise InputError(f"{path}.segments", "must be a non-empty list of {length_mm, outer_diameter_mm, ...}")
     rows, end = [], 0.0
     for i, seg in enumerate(segs):
         p = f"{path}.segments[{i}]"
         g = parse_table(_table(seg, p), p, SEGMENT)
         if g["start"] is not None:
             if g["start"] < end - 1e-9:
-                raise CaseError(f"{p}.start_mm", f"{g['start'] * 1e3:g} mm overlaps the previous segment, which "
+                raise InputError(f"{p}.start_mm", f"{g['start'] * 1e3:g} mm overlaps the previous segment, which "
                                                  f"ends at {end * 1e3:g} mm (segments must be contiguous)")
             if g["start"] > end + 1e-9:
-                raise CaseError(f"{p}.start_mm", f"{g['start'] * 1e3:g} mm leaves a gap after the previous "
+                raise InputError(f"{p}.start_mm", f"{g['start'] * 1e3:g} mm leaves a gap after the previous "
                                                  f"segment, which ends at {end * 1e3:g} mm")
         if g["inner_diameter"] >= g["outer_diameter"]:
-            raise CaseError(f"{p}.inner_diameter_mm", f"{g['inner_diameter'] * 1e3:g} mm must be < outer diameter "
+            raise InputError(f"{p}.inner_diameter_mm", f"{g['inner_diameter'] * 1e3:g} mm must be < outer diameter "
                                                       f"{g['outer_diameter'] * 1e3:g} mm")
         rows.append((g["length"], g["outer_diameter"], g["inner_diameter"]))
         end += g["length"]
@@ -60,9 +60,9 @@ def _shaft(raw, path, default_len):
     pos = {}
     for name, z in nodes.items():
         if isinstance(z, bool) or not isinstance(z, (int, float)) or not math.isfinite(z):
-            raise CaseError(f"{path}.nodes_mm.{name}", f"must be a position in mm, got {z!r}")
+            raise InputError(f"{path}.nodes_mm.{name}", f"must be a position in mm, got {z!r}")
         if not -1e-9 <= z * 1e-3 <= end + 1e-9:
-            raise CaseError(f"{path}.nodes_mm.{name}", f"{z:g} mm lies outside the shaft (0 .. {end * 1e3:g} mm)")
+            raise InputError(f"{path}.nodes_mm.{name}", f"{z:g} mm lies outside the shaft (0 .. {end * 1e3:g} mm)")
         pos[name] = z * 1e-3
     return s, np.array(rows), pos, s["max_element_length"] or default_len
 
@@ -70,11 +70,11 @@ def _shaft(raw, path, default_len):
 def _six(raw, path):
     a = np.asarray(raw, float) if isinstance(raw, list) else None
     if a is None or a.shape != (6, 6) or not np.all(np.isfinite(a)):
-        raise CaseError(path, "must be a 6x6 list of lists of numbers (rows x y z θx θy θz)")
+        raise InputError(path, "must be a 6x6 list of lists of numbers (rows x y z θx θy θz)")
     sym = 0.5 * (a + a.T)
     lo = np.linalg.eigvalsh(sym).min()
     if lo < -1e-9 * max(np.abs(sym).max(), 1.0):
-        raise CaseError(path, f"must be positive semi-definite (symmetric part has eigenvalue {lo:.4g})")
+        raise InputError(path, f"must be positive semi-definite (symmetric part has eigenvalue {lo:.4g})")
     return a
 
 
@@ -91,7 +91,7 @@ def _bearing(model, name, raw, path):
         need = ["elements", "pitch_diameter_mm", "contact_stiffness_SI"] + (["ball_diameter_mm"] if ball else [])
         for key in need:
             if b[key.removesuffix("_mm")] is None:
-                raise CaseError(f"{path}.{key}", f"is required for a {b['type']} bearing")
+                raise InputError(f"{path}.{key}", f"is required for a {b['type']} bearing")
         rb = RollingBearing(b["type"], b["elements"], b["pitch_diameter"] / 2, b["contact_stiffness_SI"],
                             b["contact_angle"] if ball else 0.0, b["radial_clearance"],
                             (2 * b["raceway_conformity"] - 1) * b["ball_diameter"] if ball else 0.0)
@@ -106,7 +106,7 @@ def _bearing(model, name, raw, path):
             if b[key] is not None:
                 d[i] = b[key]
         if not np.any(d > 0):
-            raise CaseError(path, "has no stiffness: give radial_stiffness_N_per_m (and axial/tilt), kxx_N_per_m ..., "
+            raise InputError(path, "has no stiffness: give radial_stiffness_N_per_m (and axial/tilt), kxx_N_per_m ..., "
                                   "stiffness_matrix_SI or a rolling-bearing type")
         k = np.diag(d)
     model.add_bearing(name, node, k, damping)
@@ -130,10 +130,10 @@ def system_settings(raw: dict) -> SystemSettings:
     power = parse_table(_table(top["power"], "system.power"), "system.power", POWER)
     damping = parse_table(top["damping"], "system.damping", DAMPING)
     if mesh["stiffness"] == "given" and mesh["stiffness_N_per_m"] is None:
-        raise CaseError("system.mesh.stiffness_N_per_m", "is required when stiffness = 'given'")
+        raise InputError("system.mesh.stiffness_N_per_m", "is required when stiffness = 'given'")
     f = damping["frequencies_Hz"]
     if damping["structural"] == "rayleigh" and not (len(f) == 2 and f[0] < f[1]):
-        raise CaseError("system.damping.frequencies_Hz", f"rayleigh damping needs two rising frequencies > 0 Hz "
+        raise InputError("system.damping.frequencies_Hz", f"rayleigh damping needs two rising frequencies > 0 Hz "
                                                          f"(where ζ holds), got {list(f)}")
     return SystemSettings(
         torque=power["torque"], speed=power["speed"], modes=top["modes"], mesh_stiffness=mesh["stiffness"],
@@ -187,7 +187,7 @@ def _build(raw, pair, mesh_stiffness, gear_body="elastic") -> SystemModel:
                for key, gear in (("pinion", pair.pinion), ("wheel", pair.wheel))}
     bearings_raw = _table(top["bearings"], "system.bearings")
     if not bearings_raw:
-        raise CaseError("system.bearings", "needs at least one bearing per shaft")
+        raise InputError("system.bearings", "needs at least one bearing per shaft")
     for name, r in bearings_raw.items():
         _bearing(model, name, r, f"system.bearings.{name}")
     _power(model, power, owner, sp_name, sw_name)
@@ -218,7 +218,7 @@ def _tables(raw, pair):
     gears = {}
     for key in ("pinion", "wheel"):
         if key not in gears_raw:
-            raise CaseError(f"system.gears.{key}", "is required (node and blank of the gear)")
+            raise InputError(f"system.gears.{key}", "is required (node and blank of the gear)")
         gears[key] = parse_table(_table(gears_raw[key], f"system.gears.{key}"), f"system.gears.{key}", GEAR_BLANK)
     return top, mat, mesh, power, gears
 
@@ -228,14 +228,14 @@ def _check_shafts_model(top, power, mesh, pair) -> None:
     for key, where in (("shafts", top), ("bearings", top), ("input_node", power), ("output_node", power)):
         if where[key] is None:
             table = "system" if where is top else "system.power"
-            raise CaseError(f"{table}.{key}", "is required for model = 'shafts'")
+            raise InputError(f"{table}.{key}", "is required for model = 'shafts'")
     a = pair.operating_centre_distance
     if mesh["centre_distance"] is not None and abs(mesh["centre_distance"] - a) > 1e-6:
-        raise CaseError("system.mesh.centre_distance_mm",
+        raise InputError("system.mesh.centre_distance_mm",
                         f"{mesh['centre_distance'] * 1e3:.4f} mm contradicts the gear geometry, whose operating "
                         f"centre distance is {a * 1e3:.4f} mm (set pair.centre_distance_mm to change it)")
     if mesh["hand"] is not None and pair.helix_angle > 0 and mesh["hand"] != pair.pinion.hand:
-        raise CaseError("system.mesh.hand", f"'{mesh['hand']}' contradicts [pinion].hand = '{pair.pinion.hand}'")
+        raise InputError("system.mesh.hand", f"'{mesh['hand']}' contradicts [pinion].hand = '{pair.pinion.hand}'")
 
 
 def _shafts(top, mat, gears, pair, rotation, phi):
@@ -245,18 +245,18 @@ def _shafts(top, mat, gears, pair, rotation, phi):
     parsed = {name: _shaft(_table(r, f"system.shafts.{name}"), f"system.shafts.{name}", top["max_element_length"])
               for name, r in shafts_raw.items()}
     if len(parsed) != 2:
-        raise CaseError("system.shafts", f"needs exactly two shafts (pinion's and wheel's), got {len(parsed)}")
+        raise InputError("system.shafts", f"needs exactly two shafts (pinion's and wheel's), got {len(parsed)}")
     owner = {}
     for name, (_, _, pos, _) in parsed.items():
         for n in pos:
             if n in owner:
-                raise CaseError(f"system.shafts.{name}.nodes_mm.{n}", f"node name also used on shaft '{owner[n]}'")
+                raise InputError(f"system.shafts.{name}.nodes_mm.{n}", f"node name also used on shaft '{owner[n]}'")
             owner[n] = name
     for key in ("pinion", "wheel"):
         choose(f"system.gears.{key}.node", gears[key]["node"], owner, "node")
     sp_name, sw_name = owner[gears["pinion"]["node"]], owner[gears["wheel"]["node"]]
     if sp_name == sw_name:
-        raise CaseError("system.gears.wheel.node", f"pinion and wheel are both on shaft '{sp_name}'")
+        raise InputError("system.gears.wheel.node", f"pinion and wheel are both on shaft '{sp_name}'")
     a = pair.operating_centre_distance
     ratio = pair.base_radius(pair.pinion) / pair.base_radius(pair.wheel)
     centres = {sp_name: (0.0, 0.0), sw_name: (a * math.cos(phi), a * math.sin(phi))}
@@ -270,7 +270,7 @@ def _shafts(top, mat, gears, pair, rotation, phi):
                         rotary_inertia=s["rotary_inertia"])
     zp, zw = (model.node(gears[k]["node"]).position[2] for k in ("pinion", "wheel"))
     if abs(zp - zw) > 1e-6:
-        raise CaseError(f"system.shafts.{sw_name}.axial_offset_mm",
+        raise InputError(f"system.shafts.{sw_name}.axial_offset_mm",
                         f"the gears' mid-planes must coincide: pinion at z = {zp * 1e3:.3f} mm, wheel at "
                         f"z = {zw * 1e3:.3f} mm")
     return model, owner, (sp_name, sw_name)
@@ -282,9 +282,9 @@ def _gear_blank(model, pair, gear, g, path, gear_body) -> float:
     given = g["blank"] == "given"
     for k in ("mass_kg", "polar_inertia_kg_m2", "diametral_inertia_kg_m2"):
         if given and g[k] is None:
-            raise CaseError(f"{path}.{k}", "is required when blank = 'given'")
+            raise InputError(f"{path}.{k}", "is required when blank = 'given'")
         if not given and g[k] is not None:
-            raise CaseError(f"{path}.{k}", "is only used with blank = 'given'")
+            raise InputError(f"{path}.{k}", "is only used with blank = 'given'")
     with renamed({"node": f"{path}.node"}):
         if gear_body == "elastic":
             before = len(model.disks)
@@ -303,7 +303,7 @@ def _power(model, power, owner, sp_name, sw_name) -> None:
     for key, shaft in (("input_node", sp_name), ("output_node", sw_name)):
         nd = choose(f"system.power.{key}", power[key], owner, "node")
         if owner[nd] != shaft:
-            raise CaseError(f"system.power.{key}", f"'{nd}' is on shaft '{owner[nd]}', expected shaft '{shaft}'")
+            raise InputError(f"system.power.{key}", f"'{nd}' is on shaft '{owner[nd]}', expected shaft '{shaft}'")
     model.input_node, model.output_node = power["input_node"], power["output_node"]
     model.torsional_boundary = power["torsional_boundary"]
     for side, node, inertia_key, coupling_key in (("motor", power["input_node"], "motor_inertia_kg_m2",
@@ -317,7 +317,7 @@ def _power(model, power, owner, sp_name, sw_name) -> None:
             if power[inertia_key] > 0:
                 model.add_inertia(extra.name, power[inertia_key])
             elif not held:
-                raise CaseError(f"system.power.{inertia_key}", f"must be > 0 when {coupling_key} is given and the "
+                raise InputError(f"system.power.{inertia_key}", f"must be > 0 when {coupling_key} is given and the "
                                                                f"{side} is not the torsional boundary")
             if held:
                 model.fix(extra.name, ["θz"])
@@ -341,7 +341,7 @@ def system_table(case) -> dict:
     """The raw ``[system]`` table of a case."""
     if "system" in case.raw:
         return case.raw["system"]
-    raise CaseError("system", f"case {case.name!r} has no [system] table (see docs/system.md)")
+    raise InputError("system", f"case {case.name!r} has no [system] table (see docs/system.md)")
 
 
 def _lumped(top, settings, pair, mesh_stiffness, mesh, gears):
@@ -355,7 +355,7 @@ def _lumped(top, settings, pair, mesh_stiffness, mesh, gears):
         if g["blank"] == "given":
             for k in ("mass_kg", "polar_inertia_kg_m2"):
                 if g[k] is None:
-                    raise CaseError(f"system.gears.{key}.{k}", "is required when blank = 'given'")
+                    raise InputError(f"system.gears.{key}.{k}", "is required when blank = 'given'")
             blanks.append((g["mass_kg"], g["polar_inertia_kg_m2"]))
         else:
             d = Disk.cylinder(0, gear.material.density, pair.reference_radius(gear), gear.bore_diameter / 2,
@@ -366,7 +366,7 @@ def _lumped(top, settings, pair, mesh_stiffness, mesh, gears):
         sums = _bearing_sums(top, gears)
         if support[0][0] is None:
             if sums is None:
-                raise CaseError("system.lumped.support_stiffness_N_per_m", "is required for model = 'line-of-action' "
+                raise InputError("system.lumped.support_stiffness_N_per_m", "is required for model = 'line-of-action' "
                                                                            "without [system.bearings] and shafts")
             support = ([s[0] for s in sums], support[1])
         if support[1][0] is None:

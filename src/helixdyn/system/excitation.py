@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import CaseError
+from ..errors import InputError
 
 
 @dataclass(frozen=True)
@@ -64,7 +64,7 @@ class MeshExcitation:
         """
         t = np.asarray(ds["torque"].values, float)
         if not t.min() - 1e-9 <= torque <= t.max() + 1e-9:
-            raise CaseError("torque", f"{torque:g} N m is outside the LTCA torques {t.min():g} .. {t.max():g} N m")
+            raise InputError("torque", f"{torque:g} N m is outside the LTCA torques {t.min():g} .. {t.max():g} N m")
         coupled = ds.attrs.get("system_deflection") == "coupled" and "load_roll" in ds
         d = ds[["mesh_stiffness", "lcme"] + (["load_roll", "load_face"] if coupled else [])]
         d = d.sel(torque=torque) if np.any(np.isclose(t, torque)) else d.interp(torque=torque)

@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import math
 
-from ..errors import CaseError
+from ..errors import InputError
 
 __all__ = ["MODELS", "lumped_pair", "lumped_case"]
 
@@ -62,7 +62,7 @@ def lumped_pair(pair, kind, *, mesh_stiffness, rotation=1, damping_ratio=0.05, b
     from .elements import Disk
     from .model import SystemModel
     if kind not in MODELS[1:]:
-        raise CaseError("system.model", f"'{kind}' is not a lumped model (allowed: {', '.join(MODELS[1:])})")
+        raise InputError("system.model", f"'{kind}' is not a lumped model (allowed: {', '.join(MODELS[1:])})")
     if blanks is None:
         blanks = []
         for gear in (pair.pinion, pair.wheel):
@@ -79,7 +79,7 @@ def lumped_pair(pair, kind, *, mesh_stiffness, rotation=1, damping_ratio=0.05, b
         model.add_disk(name, mass, 0.0, inertia)
     if kind == "line-of-action":
         if support_stiffness is None:
-            raise CaseError("system.lumped.support_stiffness_N_per_m", "is required for the line-of-action model")
+            raise InputError("system.lumped.support_stiffness_N_per_m", "is required for the line-of-action model")
         for name, k, c in zip(("pinion", "wheel"), support_stiffness, support_damping):
             model.add_bearing(f"support_{name}", name, np.array([0.0, k, 0, 0, 0, 0]), np.array([0.0, c, 0, 0, 0, 0]))
     model.input_node, model.output_node = "pinion", "wheel"
@@ -94,7 +94,7 @@ def lumped_case(case, kind="torsional", **lumped):
     """``case`` with ``[system] model = kind`` (and ``[system.lumped]`` keys ``lumped``, case-file names)."""
     import dataclasses
     if kind not in MODELS:
-        raise CaseError("system.model", f"'{kind}' (allowed: {', '.join(MODELS)})")
+        raise InputError("system.model", f"'{kind}' (allowed: {', '.join(MODELS)})")
     system = dict(case.raw.get("system", {}), model=kind)
     if lumped:
         system["lumped"] = dict(system.get("lumped", {}), **lumped)
