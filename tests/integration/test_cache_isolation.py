@@ -7,7 +7,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-from helixdyn.result_cache import cache_folder
+from helixdyn.cache_entry import cache_folder
 
 HELIXDYN = str(Path(sys.executable).with_name("helixdyn"))
 
