@@ -23,7 +23,7 @@ DYNAMICS = {
     "sweep_torques_Nm": Field("output torques of `helixdyn sweep` (default: the LTCA torques of its error set)",
                               "torques", unit="Nm", default=None),
     "sweep_speed_rpm": Field("pinion speeds of `helixdyn sweep`: [start, stop, step] in r/min (default: "
-                             "[1000, 10000, 25])", "floats", default=None),
+                             "[1000, 10000, 25]); each > 0 and <= 1e6", "floats", gt=0, le=1e6, default=None),
 }
 
 

@@ -111,7 +111,7 @@ def test_design_command_couples_as_the_case_does(tmp_path, capsys):
     path = tmp_path / "overhung.toml"
     path.write_text(coupled_case_text(**dict(SMALL, positions=8, points=12)) + DESIGN_TABLE)
     assert cli.main(["design", str(path), "--no-figures", "--out", str(tmp_path)]) == 0
-    out = tmp_path / "design-coupled"
+    [out] = tmp_path.glob("*/design-coupled")  # DIR/<case>/<run name>
     assert json.loads((out / "run.json").read_text())["system_deflection"] == "coupled"
     best = tomllib.loads((out / "best.toml").read_text())
     assert best["ltca"]["system_deflection"] is True and "design" not in best

@@ -50,7 +50,7 @@ def test_design_writes_the_run_and_a_ready_case_file(tmp_path):
     path = case_file(tmp_path)
     p = run(str(path), *FAST, "--out", str(tmp_path / "out"))
     assert p.returncode == 0, p.stderr
-    out = tmp_path / "out" / "design"
+    [out] = (tmp_path / "out").glob("*/design")  # DIR/<case>/<run name>
     names = {f.name for f in out.iterdir()}
     assert {"design.nc", "candidates.csv", "summary.csv", "best.toml", "harris-map.png", "tradeoff.png",
             "sensitivity.png", "contact-pattern.png", "run.json"} <= names
@@ -121,7 +121,7 @@ def test_robust_design_compares_with_the_nominal_optimum(tmp_path):
     p = run(str(path), "--positions", "8", "--points", "8", "--candidates", "12", "--starts", "0", "--out",
             str(tmp_path / "out"))
     assert p.returncode == 0, p.stderr
-    out = tmp_path / "out" / "design-robust"
+    [out] = (tmp_path / "out").glob("*/design-robust")
     assert (out / "robust.png").exists() and (out / "best.toml").exists()
     with xr.open_dataset(out / "design.nc", engine="h5netcdf") as ds:
         assert ds.sizes["draw"] == 3 and ds.sizes["validation_draw"] == 10  # 5 x the search's draws, fresh

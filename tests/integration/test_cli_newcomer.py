@@ -93,19 +93,29 @@ def test_static_then_modes_keep_their_own_run_json(tmp_path):
 
 
 def test_two_concurrent_runs_into_one_folder_do_not_both_succeed(tmp_path):
-    slow = subprocess.Popen([HELIXDYN, "ltca", "--positions", "64", "--torque", "500", "1500", "--no-figures",
+    """The first run is paused (SIGSTOP) while it holds the folder, so the second always meets it running,
+    however fast the first would be; resumed, the first completes its result."""
+    slow = subprocess.Popen([HELIXDYN, "ltca", "--positions", "128", "--torque", "500", "1500", "--no-figures",
                              "--out", str(tmp_path)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     lock = tmp_path / "yuan2018" / "ltca-short-analytic" / ".helixdyn.lock"
     deadline = time.time() + 120
-    while not lock.exists() and slow.poll() is None and time.time() < deadline:
-        time.sleep(0.05)
-    assert lock.exists(), "the first run did not take the folder"
-    second = run("ltca", *FAST, "--no-figures", "--out", str(tmp_path))
+
+    def taken():  # the lock file holds the run's record (it is created empty, then written)
+        return lock.exists() and lock.stat().st_size > 0
+
+    while not taken() and slow.poll() is None and time.time() < deadline:
+        time.sleep(0.005)
+    assert taken(), "the first run did not take the folder"
+    os.kill(slow.pid, signal.SIGSTOP)
+    try:
+        second = run("ltca", *FAST, "--no-figures", "--out", str(tmp_path))
+    finally:
+        os.kill(slow.pid, signal.SIGCONT)
     first_out, first_err = slow.communicate(timeout=300)
     assert slow.returncode == 0, first_err
     one_line_error(second, "--out", "being written by another helixdyn run", f"pid {slow.pid}")
     info = json.loads((tmp_path / "yuan2018" / "ltca-short-analytic" / "run.json").read_text())
-    assert info["model"]["positions_per_mesh"] == 64  # the first run's result, complete
+    assert info["model"]["positions_per_mesh"] == 128  # the first run's result, complete
     assert not lock.exists()
 
 

@@ -132,6 +132,9 @@ def test_the_measured_case_is_the_paper_case_but_for_its_errors():
         a, b = dict(paper.get(key, {})), dict(measured.get(key, {}))
         if key == "ltca":
             a.pop("errors"), b.pop("errors")
+        if key == "dynamics":  # the same operating points; the error sets they name are each case's own
+            for name in ("errors", "sweep_errors"):
+                a.pop(name, None), b.pop(name, None)
         assert a == b, key
     p, m = load_case("yuan2018"), load_case("yuan2018_measured")
     assert m.pair == p.pair

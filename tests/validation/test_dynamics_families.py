@@ -79,6 +79,7 @@ def family_raw(f: Family) -> dict:
         "pitch": {"shape": "alternating", "grade": 6}}}}
     raw["ltca"] = dict(raw["ltca"], torques_Nm=[1000.0], errors="short", positions_per_mesh=POSITIONS,
                        points_per_line=POINTS)
+    raw.pop("dynamics", None)  # the paper's operating points name its long-term set, which a family has not
     return raw
 
 
