@@ -45,6 +45,7 @@ def test_bad_out_is_one_line_exit_2_before_computing(tmp_path, command, kind):
     assert (tmp_path / "afile").read_text() == "x"
 
 
+@pytest.mark.slow  # four commands incl. a study (about 45 s); the four-folder test of this file runs by default
 def test_ltca_dynamics_sweep_study_into_one_out_keep_each_others_files(tmp_path):
     out = str(tmp_path)
     res = run("ltca", *LTCA_FAST, "--out", out)

@@ -34,6 +34,7 @@ def _digests(folder: Path) -> dict:
             for p in sorted(folder.rglob("*")) if p.is_file()}
 
 
+@pytest.mark.slow  # a real small filesystem filled up (about 20 s)
 def test_a_full_disk_is_one_line_and_the_previous_result_stays(tmp_path):
     if shutil.which("unshare") is None:
         pytest.skip("no unshare(1): cannot mount a small file system here")

@@ -108,6 +108,7 @@ def test_yuan2018_report_has_every_section_table_and_figure(yuan_report):
         assert float(r[j]) == pytest.approx(60 * modes[mode] / (h * 20), rel=2e-3)
 
 
+@pytest.mark.slow  # a whole second study (about 30 s); the yuan2018 study tests of this file run by default
 def test_second_case_with_other_gears(textbook_report):
     report, case = check_report(textbook_report, "textbook_spur_rotor", ["none"], [200.0])
     assert case.pair.pinion.teeth != 20  # different gears from the paper case
