@@ -95,7 +95,7 @@ def ops(case, ltca_short):
 @pytest.fixture(scope="session")
 def ltca_table(case):
     """Short-term LTCA over the nonlinear force-approach torques for operating torques 100, 300, 2500 N m."""
-    from helixdyn.dynamics.nonlinear import table_torques
+    from helixdyn.dynamics.mesh_force import table_torques
     return run_ltca(case, torques=table_torques([100.0, 300.0, 2500.0]), errors="short")
 
 

@@ -52,8 +52,6 @@ ALLOWED_LONG = {
 }
 #: modules whose ``__all__`` still names imported objects: reason and issue
 ALLOWED_REEXPORTS = {
-    "helixdyn.dynamics.nonlinear": "MeshForceTable, table_torques, GRID from mesh_force (#25 splits nonlinear)",
-    "helixdyn.dynamics.sweep": "TorqueContext, build_context, solve_speeds from sweep_point (#25 splits sweep)",
     "helixdyn.contact.fe.cache": "cache_folder, DamagedEntry, resolution_named; the commands read them there (#24)",
 }
 MODULE_LINES, FUNCTION_LINES = 420, 80

@@ -6,7 +6,8 @@ import pytest
 
 from helixdyn.dynamics.harmonic_balance import solve_harmonic_balance
 from helixdyn.dynamics.outputs import response_outputs
-from helixdyn.dynamics.sweep import build_context, run_sweep, solve_speed, speed_grid
+from helixdyn.dynamics.sweep import run_sweep, speed_grid
+from helixdyn.dynamics.sweep_point import build_context, solve_speed
 from helixdyn.errors import InputError
 
 LIGHT, HEAVY = 300.0, 2500.0

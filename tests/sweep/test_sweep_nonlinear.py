@@ -3,15 +3,16 @@ import numpy as np
 import pytest
 
 from helixdyn.dynamics import nonlinear as nl
+from helixdyn.dynamics.mesh_force import MeshForceTable
 from helixdyn.dynamics.run import operating_point
-from helixdyn.dynamics.sweep import build_context, solve_speeds
+from helixdyn.dynamics.sweep_point import build_context, solve_speeds
 
 N = 2 * nl.STEPS_PER_MESH  # steps per two-mesh cycle
 
 
 @pytest.fixture(scope="module")
 def table(ltca_table):
-    return nl.MeshForceTable.from_ltca(ltca_table, N)
+    return MeshForceTable.from_ltca(ltca_table, N)
 
 
 @pytest.fixture(scope="module")

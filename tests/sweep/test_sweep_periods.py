@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from helixdyn.dynamics import nonlinear as nl
+from helixdyn.dynamics.mesh_force import MeshForceTable
 from helixdyn.dynamics.run import operating_point
 
 TOL = 1e-4
@@ -68,7 +69,7 @@ def test_slow_monotone_transient_waits_for_the_limit():
 @pytest.fixture(scope="module")
 def light(case, ltca_table):
     op = operating_point(case, 100.0, ltca_table, speed_rpm=3000.0)
-    return nl.MeshForceTable.from_ltca(ltca_table, N), nl.reduce_system(op, N)
+    return MeshForceTable.from_ltca(ltca_table, N), nl.reduce_system(op, N)
 
 
 def test_yuan2018_light_load_in_contact_is_period_1(light):

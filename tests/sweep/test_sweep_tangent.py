@@ -5,8 +5,10 @@ import pytest
 from helixdyn.contact.ltca import run_ltca
 from helixdyn.dynamics import linearisation as lin
 from helixdyn.dynamics import nonlinear as nl
+from helixdyn.dynamics.mesh_force import MeshForceTable, table_torques
 from helixdyn.dynamics.run import operating_point
-from helixdyn.dynamics.sweep import build_context, run_sweep, solve_speeds
+from helixdyn.dynamics.sweep import run_sweep
+from helixdyn.dynamics.sweep_point import build_context, solve_speeds
 from helixdyn.errors import InputError
 
 N = 2 * nl.STEPS_PER_MESH  # steps per two-mesh cycle
@@ -44,7 +46,7 @@ def models(case, ltca_tangent, tangent_table, ltca_table):
 
 @pytest.fixture(scope="module")
 def responses(models, ltca_table):
-    table = nl.MeshForceTable.from_ltca(ltca_table, N)
+    table = MeshForceTable.from_ltca(ltca_table, N)
     out = {}
     for t, m in models.items():
         out[t] = {"secant": solve_speeds(m["secant"], SPEEDS)[0], "tangent": solve_speeds(m["tangent"], SPEEDS)[0],
@@ -183,7 +185,7 @@ def test_tangent_and_nonlinear_agree_over_the_range_at_heavy_load(models, ltca_t
     every speed; the secant mesh differs by more than 1 % at many of them."""
     speeds = np.arange(1000.0, 10001.0, 100.0)
     m = models[HEAVY]
-    table = nl.MeshForceTable.from_ltca(ltca_table, N)
+    table = MeshForceTable.from_ltca(ltca_table, N)
     nonlin = nl.sweep_direction(m["reduced"], table, speeds, tolerance=1e-5)
     tangent = solve_speeds(m["tangent"], speeds)[0]
     secant = solve_speeds(m["secant"], speeds)[0]
@@ -211,7 +213,7 @@ def test_tangent_and_nonlinear_agree_where_the_force_swing_is_small(case, ltca_t
     torques = [300.0, 500.0, 700.0, 1000.0]
     speeds = np.arange(1000.0, 10001.0, 100.0)
     tangent_table = lin.tangent_ltca(run_ltca(case, torques=lin.tangent_torques(torques), errors="short"), torques)
-    table = nl.MeshForceTable.from_ltca(ltca_table, N)
+    table = MeshForceTable.from_ltca(ltca_table, N)
     beyond = 0
     for t in torques:
         P, nonlin, tangent = nonlinear_and_tangent(case, t, ltca_table, tangent_table, table, speeds)
@@ -235,9 +237,9 @@ def test_error_free_flanks_tangent_and_nonlinear_agree_wherever_in_contact(case)
     not (previous test): there the contact pattern grows and shrinks with the load."""
     torques = [100.0, 1000.0, 2500.0]
     speeds = np.arange(1000.0, 10001.0, 100.0)
-    table_ltca = run_ltca(case, torques=nl.table_torques(torques), errors="none")
+    table_ltca = run_ltca(case, torques=table_torques(torques), errors="none")
     tangent_table = lin.tangent_ltca(run_ltca(case, torques=lin.tangent_torques(torques), errors="none"), torques)
-    table = nl.MeshForceTable.from_ltca(table_ltca, N)
+    table = MeshForceTable.from_ltca(table_ltca, N)
     for t in torques:
         P, nonlin, tangent = nonlinear_and_tangent(case, t, table_ltca, tangent_table, table, speeds)
         swing = np.maximum(nonlin["max_mesh_force"] / P - 1, 1 - nonlin["min_mesh_force"] / P)

@@ -35,6 +35,7 @@ from helixdyn.contact.ltca import run_ltca
 from helixdyn.dynamics import nonlinear as nl
 from helixdyn.dynamics import resonance as rz
 from helixdyn.dynamics.harmonic_balance import solve_harmonic_balance
+from helixdyn.dynamics.mesh_force import MeshForceTable, table_torques
 from helixdyn.dynamics.newmark import integrate_newmark
 from helixdyn.dynamics.run import operating_point, run_dynamics
 from helixdyn.dynamics.series import RESPONSE_TOLERANCE
@@ -127,7 +128,7 @@ def members():
     for f in PAIRS:
         case = family_case(f)
         T = heavy_torque(case.pair)
-        lt = run_ltca(case, torques=nl.table_torques([T]), errors="short")
+        lt = run_ltca(case, torques=table_torques([T]), errors="short")
         out[f] = Member(f, case, T, lt, operating_point(case, T, lt, speed_rpm=1000.0),
                         run_ltca(case, torques=[T], errors="none"))
     return out
@@ -440,7 +441,7 @@ def reduced(members):
     """Per pair: (force table W_e(θ, δ) of the LTCA, reduced structure at the heavy torque)."""
     out = {}
     for f, m in members.items():
-        out[f] = (nl.MeshForceTable.from_ltca(m.ltca, N_STEPS), nl.reduce_system(m.op, N_STEPS))
+        out[f] = (MeshForceTable.from_ltca(m.ltca, N_STEPS), nl.reduce_system(m.op, N_STEPS))
     return out
 
 
@@ -550,7 +551,7 @@ def family_table():
     for f in PAIRS:
         case = family_case(f)
         T = heavy_torque(case.pair)
-        lt = run_ltca(case, torques=nl.table_torques([T]), errors="short")
+        lt = run_ltca(case, torques=table_torques([T]), errors="short")
         m = Member(f, case, T, lt, operating_point(case, T, lt, speed_rpm=1000.0))
         model, s = m.op["model"], m.op["system"]
         kbar = float(s.mean_stiffness)
@@ -575,7 +576,7 @@ def family_table():
         _, d, nm, _, P = quasi_static(m, 1.0)
         xi = lt.lste.sel(torque=T).values
         hb_dte = float(np.abs(d.dte.values[ltca_angle_index(d.pinion_angle.values, lt.sel(torque=[T]))] - xi).max())
-        table = nl.MeshForceTable.from_ltca(lt, N_STEPS)
+        table = MeshForceTable.from_ltca(lt, N_STEPS)
         red = nl.reduce_system(m.op, N_STEPS)
         speeds = np.array([0.8 * n1])
         nonlin, tangent = nonlinear_against_tangent(m, table, red, speeds)

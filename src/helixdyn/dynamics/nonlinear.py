@@ -35,10 +35,10 @@ import scipy.linalg as sla
 
 from ..errors import InputError
 from ..threads import single_blas_thread
-from .mesh_force import GRID, TABLE_FRACTIONS, MeshForceTable, table_torques  # noqa: F401 (re-exported)
+from .mesh_force import MeshForceTable
 
-__all__ = ["MeshForceTable", "ReducedSystem", "table_torques", "reduce_system", "sweep_direction", "integrate_speed",
-           "repeat_period", "coarse_reduced", "STEPS_PER_MESH", "GRID"]
+__all__ = ["ReducedSystem", "reduce_system", "sweep_direction", "integrate_speed", "repeat_period", "coarse_reduced",
+           "STEPS_PER_MESH"]
 
 STEPS_PER_MESH = 128  # time steps per mesh period
 CUTOFF_HZ = 25000.0  # highest natural frequency kept in the reduced structure

@@ -12,16 +12,8 @@ import time as _time
 import numpy as np
 
 from ..errors import InputError
-from .nonlinear import (
-    CUTOFF_HZ,
-    NL_QUANTITIES,
-    STEPS_PER_MESH,
-    MeshForceTable,
-    coarse_reduced,
-    reduce_system,
-    sweep_direction,
-    table_torques,
-)
+from .mesh_force import MeshForceTable, table_torques
+from .nonlinear import CUTOFF_HZ, NL_QUANTITIES, STEPS_PER_MESH, coarse_reduced, reduce_system, sweep_direction
 
 __all__ = ["sweep_nonlinear"]
 

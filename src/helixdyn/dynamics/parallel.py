@@ -96,7 +96,7 @@ def map_blocks(function, shared, tasks, *, workers=1, scheduler=None, progress=N
     function : callable
         Module-level (picklable) function.
     shared : list
-        Objects sent once to every worker (e.g. one `sweep.TorqueContext` per torque).
+        Objects sent once to every worker (e.g. one `sweep_point.TorqueContext` per torque).
     tasks : list of (int, tuple)
         Index into ``shared`` and the further arguments of each task.
     workers : int

@@ -36,17 +36,9 @@ import numpy as np
 
 from ..errors import SPEED_LIMITS_RPM, InputError, distinct_positive_values
 from ..threads import single_blas_thread
-from .sweep_point import (  # noqa: F401 (re-exported)
-    QUANTITIES,
-    SWEEP_SAMPLES_PER_MESH,
-    TorqueContext,
-    _block,
-    build_context,
-    solve_speed,
-    solve_speeds,
-)
+from .sweep_point import QUANTITIES, SWEEP_SAMPLES_PER_MESH, _block, build_context
 
-__all__ = ["run_sweep", "TorqueContext", "build_context", "solve_speeds", "speed_grid", "SWEEP_SAMPLES_PER_MESH"]
+__all__ = ["run_sweep", "speed_grid"]
 
 DEFAULT_SPEEDS = (1000.0, 10000.0, 25.0)  # r/min: start, stop, step (Fig. 8 range)
 DEFAULT_TORQUES = (100.0, 300.0, 500.0, 1000.0, 1500.0, 2000.0, 2500.0)  # N m, the short-term set
