@@ -6,7 +6,9 @@ import xarray as xr
 
 pytest.importorskip("skfem")
 
+from helixdyn.cache_entry import DamagedEntry  # noqa: E402
 from helixdyn.contact.fe import cache  # noqa: E402
+from helixdyn.contact.fe.mesh import resolution_named  # noqa: E402
 from helixdyn.contact.fe.tables import build_flank_tables, table_key  # noqa: E402
 from helixdyn.gear.geometry import Gear, GearPair  # noqa: E402
 
@@ -37,7 +39,7 @@ def _flip(path, values):
 def test_a_damaged_table_is_rebuilt_never_used(built, tmp_path, monkeypatch, damage):
     import shutil
     pair, tables = built
-    key = table_key(pair, pair.pinion, cache.resolution_named("coarse"))
+    key = table_key(pair, pair.pinion, resolution_named("coarse"))
     path = cache.cache_path(pair, pair.pinion, "coarse", tmp_path)
     if damage == "other FE code":  # written by another version of the FE code: its key holds another fingerprint
         monkeypatch.setattr(cache, "CODE", ("helixdyn.contact.fe.mesh",), raising=False)
@@ -61,7 +63,7 @@ def test_a_damaged_table_is_rebuilt_never_used(built, tmp_path, monkeypatch, dam
     assert calls == [1] and len(caught) == 1 and "\n" not in str(caught[0].message)
     np.testing.assert_array_equal(back.global_table, tables.global_table)
     assert cache.check_file(path)[0] == "ok"  # the rebuilt table replaced it
-    with pytest.raises(cache.DamagedEntry):
+    with pytest.raises(DamagedEntry):
         cache.load_tables(kept, key)
     assert cache.check_file(kept)[0] == ("stale" if damage == "other FE code" else "damaged")
 
@@ -72,5 +74,5 @@ def test_tables_that_break_physics_are_refused_even_with_a_valid_checksum(built)
     cache.check_tables(tables)
     bad = replace(tables, fe_table=tables.fe_table.copy())
     bad.fe_table[list(tables.offsets).index(0), 0, 0] *= -1  # a negative compliance on the diagonal
-    with pytest.raises(cache.DamagedEntry, match="diagonal"):
+    with pytest.raises(DamagedEntry, match="diagonal"):
         cache.check_tables(bad)

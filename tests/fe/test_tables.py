@@ -6,9 +6,11 @@ import pytest
 
 pytest.importorskip("skfem")
 
+from helixdyn.cache_entry import DamagedEntry, cache_folder
 from helixdyn.contact.fe import cache
 from helixdyn.contact.fe.compliance import FEFlankCompliance, fe_flank_compliance
 from helixdyn.contact.fe.flank import flank_normal, flank_point
+from helixdyn.contact.fe.mesh import resolution_named
 from helixdyn.contact.fe.tables import build_flank_tables, table_key
 from helixdyn.gear.geometry import Gear, GearPair
 
@@ -102,7 +104,7 @@ def test_interface_broadcasts_mirrors_and_wraps_offsets(pair, tables):
 
 
 def test_cache_round_trip_and_rejects_foreign_or_corrupt_files(pair, tables, tmp_path, monkeypatch):
-    key = table_key(pair, pair.pinion, cache.resolution_named("coarse"))
+    key = table_key(pair, pair.pinion, resolution_named("coarse"))
     path = cache.cache_path(pair, pair.pinion, "coarse", tmp_path)
     cache.save_tables(path, tables, key)
     assert [p.name for p in tmp_path.iterdir()] == [path.name]  # atomic: no temporary left behind
@@ -110,11 +112,11 @@ def test_cache_round_trip_and_rejects_foreign_or_corrupt_files(pair, tables, tmp
     assert np.array_equal(back.global_table, tables.global_table)
     # a different material is a different key -> different file; loading with the wrong key is refused
     other = dict(key, youngs_modulus=210e9)
-    with pytest.raises(cache.DamagedEntry):
+    with pytest.raises(DamagedEntry):
         cache.load_tables(path, other)
     # corrupt file: detected, rebuilt (here: the builder is replaced to count calls), never used
     path.write_bytes(b"not a netcdf file")
-    with pytest.raises(cache.DamagedEntry):
+    with pytest.raises(DamagedEntry):
         cache.load_tables(path, key)
     calls = []
     monkeypatch.setattr("helixdyn.contact.fe.compliance.build_flank_tables",
@@ -127,4 +129,4 @@ def test_cache_round_trip_and_rejects_foreign_or_corrupt_files(pair, tables, tmp
     assert np.array_equal(again.tables.global_table, tables.global_table)
     # HELIXDYN_CACHE selects the folder
     monkeypatch.setenv("HELIXDYN_CACHE", str(tmp_path / "env"))
-    assert cache.cache_folder() == tmp_path / "env"
+    assert cache_folder() == tmp_path / "env"

@@ -51,9 +51,7 @@ ALLOWED_LONG = {
     "helixdyn.report.figures:layout_sketch": "moves into the figures package on the own-gear branch (#22)",
 }
 #: modules whose ``__all__`` still names imported objects: reason and issue
-ALLOWED_REEXPORTS = {
-    "helixdyn.contact.fe.cache": "cache_folder, DamagedEntry, resolution_named; the commands read them there (#24)",
-}
+ALLOWED_REEXPORTS: dict[str, str] = {}
 MODULE_LINES, FUNCTION_LINES = 420, 80
 
 

@@ -27,14 +27,16 @@ def _resolution(args, case) -> str:
 
 def run(args) -> int:
     """Run ``helixdyn compliance`` with parsed arguments; returns the exit code."""
+    from ..cache_entry import DamagedEntry, cache_folder
     from ..case import load_case
     from ..contact.fe import cache
+    from ..contact.fe.mesh import resolution_named
     from ..contact.fe.tables import key_hash, table_key
 
     case = load_case(args.case)
     pair = case.pair
     res = _resolution(args, case)
-    folder = cache.cache_folder(args.cache_dir)
+    folder = cache_folder(args.cache_dir)
     if args.action == "build":
         from .fe import fe_tables
         for role, path, seconds, state in fe_tables(pair, res, cache_dir=args.cache_dir, force=args.force,
@@ -51,9 +53,9 @@ def run(args) -> int:
         state = "missing"
         if path.exists():
             try:
-                cache.load_tables(path, table_key(pair, gear, cache.resolution_named(res)))
+                cache.load_tables(path, table_key(pair, gear, resolution_named(res)))
                 state = "valid"
-            except cache.DamagedEntry as exc:
+            except DamagedEntry as exc:
                 state = f"invalid ({exc})"
         rows.append({"gear": name, "resolution": res, "file": path.name, "state": state})
     print(f"\ncase {case.name}:")

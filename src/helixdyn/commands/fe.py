@@ -95,8 +95,10 @@ def fe_tables(pair, resolution, *, cache_dir=None, force: bool = False, quiet: b
         The tables the elastic gear body reads (those of the gears without a bore, `contact.fe.compliance`).
     """
     require_fe()
+    from ..cache_entry import DamagedEntry
     from ..contact.fe import cache
     from ..contact.fe.compliance import table_gear
+    from ..contact.fe.mesh import resolution_named
     from ..contact.fe.tables import table_key
     from .progress import progress_bar
 
@@ -112,9 +114,9 @@ def fe_tables(pair, resolution, *, cache_dir=None, force: bool = False, quiet: b
         valid = False
         if path.exists() and not force:
             try:
-                cache.load_tables(path, table_key(pair, gear, cache.resolution_named(resolution)))
+                cache.load_tables(path, table_key(pair, gear, resolution_named(resolution)))
                 valid = True
-            except cache.DamagedEntry:
+            except DamagedEntry:
                 valid = False
         if not valid:
             if force and path.exists():

@@ -27,8 +27,8 @@ from .flank import FlankGrid
 from .mesh import MeshResolution, resolution_named
 from .tables import TABLE_FORMAT, TABLE_VERSION, FlankTables, build_flank_tables, key_hash, table_key
 
-__all__ = ["cache_folder", "cache_path", "save_tables", "load_tables", "load_or_build", "cached_entries",
-           "DamagedEntry", "resolution_named", "check_tables", "stored_key"]
+__all__ = ["cache_path", "save_tables", "load_tables", "load_or_build", "cached_entries", "check_tables",
+           "stored_key"]
 
 #: the module whose code (with all it imports) builds the tables
 CODE = ("helixdyn.contact.fe.tables",)
