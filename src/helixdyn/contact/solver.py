@@ -68,11 +68,7 @@ def solve_contact(flexibility, separation, local, total_load: float, initial=Non
     if total_load <= 0:
         raise ValueError(f"total_load: must be > 0 N, got {total_load}")
     scale = n / float(lam.trace())  # stiffness scale for the active-set test
-    if initial is None or not np.any(initial > 0):
-        force = rigid_guess(lam, eps, total_load)
-    else:
-        force = np.maximum(np.asarray(initial, float), 0.0)
-        force *= total_load / force.sum()
+    force = _starting_loads(lam, eps, total_load, initial)
     groups = _groups(blocks, n) if blocks is not None and n >= BLOCK_THRESHOLD else None
     if groups is not None and len(groups) == 1:
         groups = None
@@ -80,88 +76,24 @@ def solve_contact(flexibility, separation, local, total_load: float, initial=Non
     active = force > 0
     u = du = np.zeros(n)
     factors: dict = {}  # group -> (active indices, Cholesky factor of λ + D, D used)
-    chol = d_used = None
+    whole = (None, None)  # (Cholesky factor of λ + D, D used) of the whole active set
     contracting, last_change = False, np.inf
-    refactor = newton_before = False
+    newton_before = False
     older = None  # the active set before the last one (a cycle between two sets at round-off level)
     for it in range(1, max_iterations + 1):
         if local is not None:
-            u, du = local.approach_and_slope(force)
-            if _min(force) < 0:  # u is 0 for F < 0: its tangent there is 0, not the (steep) slope near F = 0+,
-                du = np.where(force < 0, 0.0, du)  # which made a point stuck at F < 0 creep by ~1 % a step
+            u, du = _local_approach(local, force)
         if it > 1:
-            gap = lam @ force
-            gap += u
-            gap += eps
-            gap -= xi
-            new_active = force > scale * gap  # F − c d > 0
-            if not _count(new_active):
-                new_active[np.argmin(gap)] = True
-            same = not _count(new_active ^ active)
+            new_active, same = _next_active_set(lam, eps, force, u, xi, scale, active)
         else:
             new_active = active if active.any() else eps <= eps.min()
             same = False
         if groups is None:
-            a = new_active.nonzero()[0]
-            m = a.size
-            lo, hi = int(a[0]), int(a[-1]) + 1
-            part = slice(lo, hi) if hi - lo == m else a  # contiguous points: slices are much cheaper
-            refactor = not (same and contracting and m >= CHORD_THRESHOLD)
-            if refactor:
-                d_used = du[part]
-            rhs = np.empty((m, 2), order="F")
-            r0 = rhs[:, 0]
-            np.multiply(d_used, force[part], out=r0)  # (λ+D)F − ξ1 = D F_old − u_old − ε
-            r0 -= u[part]
-            r0 -= eps[part]
-            rhs[:, 1] = 1.0
-            if refactor:
-                k = lam[lo:hi, lo:hi].copy() if hi - lo == m else lam.take(a, 0).take(a, 1)
-                k.ravel()[::m + 1] += d_used
-                # k is symmetric, so its C-ordered buffer is the Fortran-ordered matrix: no copy by LAPACK
-                chol, z, info = dposv(k.T, rhs, lower=1, overwrite_a=1, overwrite_b=1)
-                if info != 0:
-                    raise _not_positive_definite(info)
-            else:
-                z, info = dpotrs(chol, rhs, lower=1, overwrite_b=1)
-            s0, s1 = _add(z, axis=0)
-            xi_new = (total_load - s0) / s1
-            f_new = np.zeros(n)
-            f_new[part] = z[:, 0] + xi_new * z[:, 1]
+            f_new, xi_new, refactor, whole = _solve_active(lam, eps, force, u, du, new_active, total_load, whole,
+                                                           same and contracting)
         else:
-            z_rhs, z_one = np.zeros(n), np.zeros(n)
-            refactor = True
-            for g, group in enumerate(groups):
-                ag = group[new_active[group]]
-                m = ag.size
-                if m == 0:
-                    continue
-                lo, hi = int(ag[0]), int(ag[-1]) + 1
-                part = slice(lo, hi) if hi - lo == m else ag
-                old = factors.get(g)
-                renew = (old is None or not contracting or m < CHORD_THRESHOLD
-                         or old[0].size != m or not (old[0] == ag).all())
-                d_g = du[part] if renew else old[2]
-                rhs = np.empty((m, 2), order="F")
-                r0 = rhs[:, 0]
-                np.multiply(d_g, force[part], out=r0)
-                r0 -= u[part]
-                r0 -= eps[part]
-                rhs[:, 1] = 1.0
-                if renew:
-                    k = lam[lo:hi, lo:hi].copy() if hi - lo == m else lam.take(ag, 0).take(ag, 1)
-                    k.ravel()[::m + 1] += d_g
-                    chol_g, z, info = dposv(k.T, rhs, lower=1, overwrite_a=1, overwrite_b=1)
-                    if info != 0:
-                        raise _not_positive_definite(info)
-                    factors[g] = (ag, chol_g, d_g)
-                else:
-                    refactor = False
-                    z, info = dpotrs(old[1], rhs, lower=1, overwrite_b=1)
-                z_rhs[part], z_one[part] = z[:, 0], z[:, 1]
-            xi_new = (total_load - z_rhs.sum()) / z_one.sum()
-            z_rhs += xi_new * z_one
-            f_new = np.where(new_active, z_rhs, 0.0)
+            f_new, xi_new, refactor = _solve_active_blocks(lam, eps, force, u, du, new_active, total_load, groups,
+                                                           factors, contracting)
         change = float(_max(np.abs(f_new - force))) / total_load
         converged = _converged(change, tolerance, it, same, refactor and same, newton_before, last_change,
                                older is not None and not same and not _count(new_active ^ older))
@@ -175,6 +107,119 @@ def solve_contact(flexibility, separation, local, total_load: float, initial=Non
     else:
         raise ConvergenceError(f"contact solver did not converge in {max_iterations} iterations "
                                f"(last load change {change:.2e} of P)")
+    return _solution(lam, eps, local, force, xi, active, total_load, it)
+
+
+def _starting_loads(lam, eps, total_load, initial):
+    """The first loads: ``initial`` (clipped at 0, scaled to ΣF = P) when it loads a point, else `rigid_guess`."""
+    if initial is None or not np.any(initial > 0):
+        return rigid_guess(lam, eps, total_load)
+    force = np.maximum(np.asarray(initial, float), 0.0)
+    force *= total_load / force.sum()
+    return force
+
+
+def _local_approach(local, force):
+    """The local approach u(F) and its slope, the slope 0 where F < 0 (where u is 0)."""
+    u, du = local.approach_and_slope(force)
+    if _min(force) < 0:  # u is 0 for F < 0: its tangent there is 0, not the (steep) slope near F = 0+,
+        du = np.where(force < 0, 0.0, du)  # which made a point stuck at F < 0 creep by ~1 % a step
+    return u, du
+
+
+def _next_active_set(lam, eps, force, u, xi, scale, active):
+    """The active set {F − c d > 0} at the current loads (at least the point of smallest gap), and whether it
+    is the same as ``active``."""
+    gap = lam @ force
+    gap += u
+    gap += eps
+    gap -= xi
+    new_active = force > scale * gap  # F − c d > 0
+    if not _count(new_active):
+        new_active[np.argmin(gap)] = True
+    return new_active, not _count(new_active ^ active)
+
+
+def _linear_rhs(d, force, u, eps, part, m):
+    """Right-hand sides [D F_old − u_old − ε, 1] of the linearised equalities on ``part``, Fortran-ordered."""
+    rhs = np.empty((m, 2), order="F")
+    r0 = rhs[:, 0]
+    np.multiply(d, force[part], out=r0)  # (λ+D)F − ξ1 = D F_old − u_old − ε
+    r0 -= u[part]
+    r0 -= eps[part]
+    rhs[:, 1] = 1.0
+    return rhs
+
+
+def _factor_and_solve(lam, d, a, lo, hi, rhs):
+    """Cholesky factor of λ + D on the points ``a`` (``lo:hi`` when contiguous) and the solution for ``rhs``."""
+    m = a.size
+    k = lam[lo:hi, lo:hi].copy() if hi - lo == m else lam.take(a, 0).take(a, 1)
+    k.ravel()[::m + 1] += d
+    # k is symmetric, so its C-ordered buffer is the Fortran-ordered matrix: no copy by LAPACK
+    chol, z, info = dposv(k.T, rhs, lower=1, overwrite_a=1, overwrite_b=1)
+    if info != 0:
+        raise _not_positive_definite(info)
+    return chol, z
+
+
+def _solve_active(lam, eps, force, u, du, new_active, total_load, whole, may_reuse):
+    """One linearised solve on the whole active set: new loads, approach ξ, whether λ + D was factorised anew,
+    and the (factor, D) kept for the next step. The factor is reused (a chord step) when ``may_reuse`` (same
+    set, contracting) and the set has at least `CHORD_THRESHOLD` points."""
+    a = new_active.nonzero()[0]
+    m = a.size
+    lo, hi = int(a[0]), int(a[-1]) + 1
+    part = slice(lo, hi) if hi - lo == m else a  # contiguous points: slices are much cheaper
+    refactor = not (may_reuse and m >= CHORD_THRESHOLD)
+    chol, d_used = whole
+    if refactor:
+        d_used = du[part]
+    rhs = _linear_rhs(d_used, force, u, eps, part, m)
+    if refactor:
+        chol, z = _factor_and_solve(lam, d_used, a, lo, hi, rhs)
+    else:
+        z, info = dpotrs(chol, rhs, lower=1, overwrite_b=1)
+    s0, s1 = _add(z, axis=0)
+    xi_new = (total_load - s0) / s1
+    f_new = np.zeros(force.size)
+    f_new[part] = z[:, 0] + xi_new * z[:, 1]
+    return f_new, xi_new, refactor, (chol, d_used)
+
+
+def _solve_active_blocks(lam, eps, force, u, du, new_active, total_load, groups, factors, contracting):
+    """One linearised solve with λ + D factorised per block (``factors``, updated in place): new loads,
+    approach ξ and whether every block was factorised anew."""
+    n = force.size
+    z_rhs, z_one = np.zeros(n), np.zeros(n)
+    refactor = True
+    for g, group in enumerate(groups):
+        ag = group[new_active[group]]
+        m = ag.size
+        if m == 0:
+            continue
+        lo, hi = int(ag[0]), int(ag[-1]) + 1
+        part = slice(lo, hi) if hi - lo == m else ag
+        old = factors.get(g)
+        renew = (old is None or not contracting or m < CHORD_THRESHOLD
+                 or old[0].size != m or not (old[0] == ag).all())
+        d_g = du[part] if renew else old[2]
+        rhs = _linear_rhs(d_g, force, u, eps, part, m)
+        if renew:
+            chol_g, z = _factor_and_solve(lam, d_g, ag, lo, hi, rhs)
+            factors[g] = (ag, chol_g, d_g)
+        else:
+            refactor = False
+            z, info = dpotrs(old[1], rhs, lower=1, overwrite_b=1)
+        z_rhs[part], z_one[part] = z[:, 0], z[:, 1]
+    xi_new = (total_load - z_rhs.sum()) / z_one.sum()
+    z_rhs += xi_new * z_one
+    return np.where(new_active, z_rhs, 0.0), xi_new, refactor
+
+
+def _solution(lam, eps, local, force, xi, active, total_load, iterations) -> ContactSolution:
+    """The converged loads with their gaps and deflections (a load at round-off below 0 set to 0, ΣF = P kept)."""
+    n = force.size
     if _min(force) < 0:  # a point taken in at the round-off level of its load: F = 0 there, ΣF = P kept
         force = np.maximum(force, 0.0)
         force *= total_load / _add(force)
@@ -184,7 +229,7 @@ def solve_contact(flexibility, separation, local, total_load: float, initial=Non
     gap = deflection + eps
     gap -= xi
     gap[active & (np.abs(gap) < 1e-12)] = 0.0
-    return ContactSolution(load=force, approach=float(xi), gap=gap, deflection=deflection, iterations=it)
+    return ContactSolution(load=force, approach=float(xi), gap=gap, deflection=deflection, iterations=iterations)
 
 
 #: a load update below this share of P is round-off: an active set that cycles with such updates has converged
