@@ -44,7 +44,6 @@ ALLOWED_IMPORTS = {
 }
 #: functions over 80 lines still being split on other branches: reason and issue
 ALLOWED_LONG = {
-    "helixdyn.dynamics.newmark:integrate_newmark": "Newmark/HHT-α loop, split on the speed branch (#25)",
     "helixdyn.dynamics.sweep:_assemble": "the sweep's Dataset, split with run_sweep on the speed branch (#25)",
     "helixdyn.commands.dynamics:run": "the dynamics command, split on the own-gear branch (#22)",
     "helixdyn.report.figures:layout_sketch": "moves into the figures package on the own-gear branch (#22)",

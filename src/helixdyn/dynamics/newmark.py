@@ -22,12 +22,14 @@ from __future__ import annotations
 
 import time
 import warnings
+from types import SimpleNamespace
 
 import numpy as np
 import scipy.linalg as sla
 
 from ..errors import InputError
 from ..threads import single_blas_thread
+from .newmark_periods import PeriodWatch
 from .solution import PeriodicResponse
 
 __all__ = ["integrate_newmark", "integrate_newmark_direct", "newmark_coefficients"]
@@ -143,183 +145,33 @@ def integrate_newmark(system, *, steps_per_mesh=128, steps_per_period=None, alph
     """
     t_start = time.perf_counter()
     s = system
-    if steps_per_period is None:
-        meshes = s.mesh.period / s.mesh_period
-        steps_per_period = int(round(steps_per_mesh * meshes))
-    N = int(steps_per_period)
-    if N < 4:
-        raise InputError("steps_per_period", f"needs at least 4 steps per excitation period, got {N}")
-    T = s.period_time
-    h = T / N
-    beta, gamma, a0, a2, a3 = newmark_coefficients(h, alpha)
+    N = _step_count(s, steps_per_mesh, steps_per_period)
+    h = s.period_time / N
+    transient = duration is not None
+    if transient and not duration > 0:
+        raise InputError("duration", f"must be > 0 s, got {duration!r}")
+    beta, gamma, *_ = newmark_coefficients(h, alpha)
     ratio, F1 = _torque_ratio(s, torque_history)
-    V = s.V
-    c_m = s.mesh_damping
-    kbar = s.mean_stiffness
-    # mesh excitation on the step grid over one period (periodic: index j mod N)
-    if duration is not None and duration / h + 2 < N:  # short transient: only the steps it needs
-        k_tab, e_tab, _ = s.mesh.evaluate(s.speed * h * np.arange(int(np.ceil(duration / h)) + 2))
-    else:
-        k_tab, e_tab, _ = s.mesh.sample(N)
-    kap_tab = k_tab - kbar
-    fe_tab = k_tab * e_tab  # the mesh error's load V k_m e_m (the damping acts on δ̇ only)
+    fvec, fhist = _extra_force(s, force)
     static = s.gauged_solver()
     with single_blas_thread():
-        M = s.M.toarray()
-        Ct = s.C_total.toarray()
-        Kb = s.K_mean.toarray()
-        Keff = a0 * M + (1 + alpha) * gamma / (beta * h) * Ct + (1 + alpha) * Kb
-        lu = sla.lu_factor(Keff, check_finite=False)
-        # right-hand side = M (a₀q + a₂v + a₃a) + C_t (c_q q + c_v v + c_a a) + α K̄ q + z·(scalar) + z_F·(scalar)
-        cq = (1 + alpha) * gamma / (beta * h)
-        cv = -(1 + alpha) * (1 - gamma / beta) + alpha
-        ca = -(1 + alpha) * h * (1 - gamma / (2 * beta))
-        blocks = [M, Ct] + ([Kb] if alpha else [])
-        Ucoef = np.array([[a0, a2, a3], [cq, cv, ca]] + ([[alpha, 0.0, 0.0]] if alpha else []))
-        nb = len(blocks)
-        z = sla.lu_solve(lu, V, check_finite=False)
-        zF = sla.lu_solve(lu, F1, check_finite=False)
-        fvec, fhist = _extra_force(s, force)
-        zf = sla.lu_solve(lu, fvec, check_finite=False)
-        S = np.ascontiguousarray(np.hstack([sla.lu_solve(lu, np.hstack(blocks), check_finite=False),
-                                            z[:, None], zF[:, None], zf[:, None]]))
-        sz = float(V @ z)
-        # new state [q', v', a'] from [q', q, v, a]: a' = a₀(q' − q) − a₂v − a₃a, v' = v + Δt((1−γ)a + γa')
-        hg = h * gamma
-        Cmat = np.array([[1.0, 0.0, 0.0, 0.0],
-                         [hg * a0, -hg * a0, 1.0 - hg * a2, h * (1 - gamma) - hg * a3],
-                         [a0, -a0, -a2, -a3]])
-        Mlu = sla.cho_factor(M, check_finite=False)
-        n = s.n_free
-        tau0 = float(ratio(0.0))
-        q, v = _initial_state(s, start, k_tab[0], e_tab[0], F1 * tau0, static)
-        g_prev = float(fhist(0.0))
-        acc = sla.cho_solve(Mlu, F1 * tau0 + fvec * g_prev + V * fe_tab[0] - Ct @ v - Kb @ q
-                            - V * (kap_tab[0] * (V @ q)), check_finite=False)
-        # integrate the deviation from the mean static deflection q_ref = K̄⁺F (K̄ q_ref = F): the large static
-        # part then does not enter the a₀(q' − q) cancellation, and K_n q_ref = F + κ_n V δ_ref moves to the scalars
-        q_ref = static.solve(F1)
-        d_ref = float(V @ q_ref)
-        q = q - q_ref
-        fe_tab = fe_tab - kap_tab * d_ref
-        B = np.zeros(4 * n)  # [q', q, v, a]
-        B4 = B.reshape(4, n)
-        qn = B[:n]
-        x = B[n:]
-        X3 = x.reshape(3, n)
-        x[:] = np.concatenate([q, v, acc])
-        qs = x[:n]
-        U2 = np.zeros(nb * n + 3)
-        U2v = U2[:nb * n].reshape(nb, n)
-        U2[-2] = 0.0  # (τ − 1) F: zero for the constant torque
-        has_force = force is not None
-        new = np.empty((3, n))
-        tmp = np.empty(n)
-        transient = duration is not None
-        if transient:
-            if not duration > 0:
-                raise InputError("duration", f"must be > 0 s, got {duration!r}")
-            total = int(np.ceil(duration / h - 1e-9))
-        else:
-            total = N * int(max_periods + record_periods)
-        has_history = torque_history is not None
-        tau_prev = tau0
-        delta = float(V @ qs)
-        rec = None
-        record_from = 0 if transient else None
-        prev_state = x.copy()
-        prev_delta = None
-        d_period = np.empty(N)
-        changes = []
-        converged = transient
-        step = 0
-        periods_run = 0
-        kp = 1.0 + alpha
-        extrapolate = int(extrapolate) if not transient else 0
-        starts, extrapolations = [], 0
+        op = _step_operator(s, N, h, alpha, F1, fvec, _mesh_tables(s, N, h, duration))
+        tau0, g0 = float(ratio(0.0)), float(fhist(0.0))
+        x, q_ref, d_ref = _start_state(s, op, start, F1 * tau0, fvec * g0, static)
+        op.fe_tab = op.fe_tab - op.kap_tab * d_ref  # K_n q_ref = F + κ_n V δ_ref: its mesh part joins the scalars
+        loads = (ratio if torque_history is not None else None, tau0, fhist if force is not None else None, g0)
+        periods = PeriodWatch(static, N, tolerance, max_periods, record_periods, 0 if transient else extrapolate, x)
+        periods.converged = transient
+        total = int(np.ceil(duration / h - 1e-9)) if transient else N * int(max_periods + record_periods)
         t_loop = time.perf_counter()
-        while step < total:
-            if record_from is not None and rec is None:
-                n_rec = total - record_from
-                rec = np.empty((n_rec + 1, 3 * n))
-                rd = np.empty(n_rec + 1)
-                rec[0], rd[0] = x, delta
-            j = step % N
-            j1 = (step + 1) % N
-            np.matmul(Ucoef, X3, out=U2v)
-            U2[-3] = kp * fe_tab[j1] - alpha * fe_tab[j] + alpha * kap_tab[j] * delta
-            if has_history:
-                tau1 = float(ratio((step + 1) * h))
-                U2[-2] = kp * tau1 - alpha * tau_prev - 1.0
-                tau_prev = tau1
-            if has_force:
-                g1 = float(fhist((step + 1) * h))
-                U2[-1] = kp * g1 - alpha * g_prev
-                g_prev = g1
-            np.matmul(S, U2, out=qn)
-            c = kp * kap_tab[j1]
-            d_star = float(V @ qn)
-            coef = c * d_star / (1.0 + c * sz)
-            np.subtract(qn, np.multiply(z, coef, out=tmp), out=qn)  # Sherman–Morrison
-            np.matmul(Cmat, B4, out=new)
-            np.copyto(X3, new)
-            delta = d_star - coef * sz
-            step += 1
-            if rec is not None:
-                i = step - record_from
-                rec[i], rd[i] = x, delta
-            elif not transient:
-                d_period[j] = delta
-                if j1 == 0:  # end of a period
-                    periods_run += 1
-                    if prev_delta is not None:
-                        ptp = max(np.ptp(d_period), 1e-300)
-                        dch = float(np.max(np.abs(d_period - prev_delta)) / ptp)
-                        dx = x - prev_state
-                        dx[:n] = static.remove_rigid(dx[:n])
-                        xr = x.copy()
-                        xr[:n] = static.remove_rigid(xr[:n])
-                        sch = float(np.linalg.norm(dx) / max(np.linalg.norm(xr), 1e-300))
-                        changes.append(max(dch, sch))
-                        if changes[-1] < tolerance or periods_run >= max_periods:
-                            converged = changes[-1] < tolerance
-                            record_from = step
-                            total = step + N * int(record_periods)
-                    prev_delta = d_period.copy()
-                    prev_state = x.copy()
-                    # extrapolate the slow transient; near round-off (change < 1e-9) it would only add noise
-                    if extrapolate and record_from is None and (not changes or changes[-1] > 1e-9):
-                        starts.append(x.copy())
-                        if len(starts) == extrapolate + 2:
-                            x[:] = _rre(np.array(starts), n)
-                            extrapolations += 1
-                            starts = [x.copy()]
-                            prev_delta = None  # judge convergence on two unmodified periods
-                            delta = float(V @ qs)
+        rec, rd, record_from, steps = _march(op, x, loads, total, periods, transient)
         t_loop = time.perf_counter() - t_loop
     elapsed = time.perf_counter() - t_start
-    rq, rv, ra = rec[:, :n] + q_ref, rec[:, n:2 * n], rec[:, 2 * n:]
-    rd = rd + d_ref
-    if not transient:  # whole periods, end point excluded
-        rq, rv, ra, rd = rq[:-1], rv[:-1], ra[:-1], rd[:-1]
-    t = (record_from + np.arange(rd.size)) * h
-    k, em = s.excitation_at(t)
-    ddelta = rv @ V
-    W = k * (rd - em) + c_m * ddelta
-    W_positions = None if transient else _position_force(s, s.speed * t[-N:], rd[-N:], ddelta[-N:])
-    if s.rigid.shape[1]:  # report displacements with the mean rigid motion removed (as the HB does)
-        mean = rq.mean(axis=0)
-        rq = rq - (mean - static.remove_rigid(mean))
-    rate = None
-    if len(changes) >= 3 and changes[-2] > 0:
-        rate = float((changes[-1] / changes[-3]) ** 0.5) if changes[-3] > 0 else None
-    conv = {"converged": bool(converged), "periods_to_converge": periods_run, "tolerance": tolerance,
-            "extrapolations": extrapolations,
-            "last_change": changes[-1] if changes else None, "contraction_per_period": rate,
-            "min_mesh_force": float((W if W_positions is None else W_positions).min()),
-            "contact_loss": bool((W if W_positions is None else W_positions).min() < 0),
-            "step_time_us": t_loop / max(step, 1) * 1e6, "steps": step, "setup_time": elapsed - t_loop}
-    if not converged:
+    t, rq, rv, ra, rd, k, em, W, W_positions = _recorded(s, rec, rd, q_ref, d_ref, record_from, h, N, transient,
+                                                         static)
+    conv = _convergence(periods, tolerance, W if W_positions is None else W_positions, steps, t_loop,
+                        elapsed - t_loop)
+    if not periods.converged:
         warnings.warn(f"Newmark did not reach a periodic state to {tolerance:g} in {max_periods} periods "
                       f"(last period-to-period change {conv['last_change']}); "
                       "lightly damped or parametrically unstable system", RuntimeWarning, stacklevel=2)
@@ -334,6 +186,173 @@ def integrate_newmark(system, *, steps_per_mesh=128, steps_per_period=None, alph
         convergence=conv, elapsed=elapsed, position_force=W_positions)
 
 
+def _step_count(s, steps_per_mesh, steps_per_period) -> int:
+    """Time steps per excitation period (``steps_per_period``, else ``steps_per_mesh`` × meshes per period)."""
+    if steps_per_period is None:
+        meshes = s.mesh.period / s.mesh_period
+        steps_per_period = int(round(steps_per_mesh * meshes))
+    N = int(steps_per_period)
+    if N < 4:
+        raise InputError("steps_per_period", f"needs at least 4 steps per excitation period, got {N}")
+    return N
+
+
+def _mesh_tables(s, N, h, duration):
+    """(k_m, e_m) on the step grid: one period (index j mod N), or only the steps a short transient needs."""
+    if duration is not None and duration / h + 2 < N:
+        k_tab, e_tab, _ = s.mesh.evaluate(s.speed * h * np.arange(int(np.ceil(duration / h)) + 2))
+    else:
+        k_tab, e_tab, _ = s.mesh.sample(N)
+    return k_tab, e_tab
+
+
+def _step_operator(s, N, h, alpha, F1, fvec, tables) -> SimpleNamespace:
+    """One HHT-α step as dense matrices (K_eff factorised once), with the mesh excitation per step: the step
+    q' = S [U q; U v; U a; scalars] with the Sherman–Morrison correction along z = K_eff⁻¹ V, and the state
+    update C [q', q, v, a] -> [q', v', a']."""
+    beta, gamma, a0, a2, a3 = newmark_coefficients(h, alpha)
+    k_tab, e_tab = tables
+    V = s.V
+    M = s.M.toarray()
+    Ct = s.C_total.toarray()
+    Kb = s.K_mean.toarray()
+    Keff = a0 * M + (1 + alpha) * gamma / (beta * h) * Ct + (1 + alpha) * Kb
+    lu = sla.lu_factor(Keff, check_finite=False)
+    # right-hand side = M (a₀q + a₂v + a₃a) + C_t (c_q q + c_v v + c_a a) + α K̄ q + z·(scalar) + z_F·(scalar)
+    cq = (1 + alpha) * gamma / (beta * h)
+    cv = -(1 + alpha) * (1 - gamma / beta) + alpha
+    ca = -(1 + alpha) * h * (1 - gamma / (2 * beta))
+    blocks = [M, Ct] + ([Kb] if alpha else [])
+    Ucoef = np.array([[a0, a2, a3], [cq, cv, ca]] + ([[alpha, 0.0, 0.0]] if alpha else []))
+    z = sla.lu_solve(lu, V, check_finite=False)
+    zF = sla.lu_solve(lu, F1, check_finite=False)
+    zf = sla.lu_solve(lu, fvec, check_finite=False)
+    S = np.ascontiguousarray(np.hstack([sla.lu_solve(lu, np.hstack(blocks), check_finite=False),
+                                        z[:, None], zF[:, None], zf[:, None]]))
+    # new state [q', v', a'] from [q', q, v, a]: a' = a₀(q' − q) − a₂v − a₃a, v' = v + Δt((1−γ)a + γa')
+    hg = h * gamma
+    Cmat = np.array([[1.0, 0.0, 0.0, 0.0],
+                     [hg * a0, -hg * a0, 1.0 - hg * a2, h * (1 - gamma) - hg * a3],
+                     [a0, -a0, -a2, -a3]])
+    return SimpleNamespace(S=S, Ucoef=Ucoef, Cmat=Cmat, z=z, sz=float(V @ z), V=V, nb=len(blocks), M=M, Ct=Ct,
+                         Kb=Kb, F1=F1, N=N, h=h, alpha=alpha, n=s.n_free, k_tab=k_tab, e_tab=e_tab,
+                         kap_tab=k_tab - s.mean_stiffness,
+                         fe_tab=k_tab * e_tab)  # the mesh error's load V k_m e_m (the damping acts on δ̇ only)
+
+
+def _start_state(s, op, start, load, extra, static):
+    """The starting state [q − q_ref, v, a] (``start``, its acceleration from the equation of motion under the
+    torque's ``load`` and the ``extra`` force at t = 0), the mean static deflection q_ref = K̄⁺F and its mesh
+    deflection δ_ref.
+
+    The integration follows the deviation from q_ref (K̄ q_ref = F): the large static part then does not enter
+    the a₀(q' − q) cancellation."""
+    V, kap_tab = op.V, op.kap_tab
+    q, v = _initial_state(s, start, op.k_tab[0], op.e_tab[0], load, static)
+    Mlu = sla.cho_factor(op.M, check_finite=False)
+    acc = sla.cho_solve(Mlu, load + extra + V * op.fe_tab[0] - op.Ct @ v - op.Kb @ q - V * (kap_tab[0] * (V @ q)),
+                        check_finite=False)
+    q_ref = static.solve(op.F1)
+    return np.concatenate([q - q_ref, v, acc]), q_ref, float(V @ q_ref)
+
+
+def _march(op, x0, loads, total, periods, transient):
+    """The time steps from the state ``x0`` = [q, v, a] until ``total`` (periodic mode: until ``periods`` has
+    seen convergence and the recorded periods are done); ``loads``: (torque ratio τ(t) or None, τ(0), extra
+    force history g(t) or None, g(0)). Returns the recorded states [q, v, a] and mesh deflections, the step the
+    record starts at and the steps run."""
+    n, N, h, alpha = op.n, op.N, op.h, op.alpha
+    S, Ucoef, Cmat, z, sz, V, kap_tab, fe_tab = op.S, op.Ucoef, op.Cmat, op.z, op.sz, op.V, op.kap_tab, op.fe_tab
+    ratio, tau_prev, fhist, g_prev = loads
+    B = np.zeros(4 * n)  # [q', q, v, a]
+    B4 = B.reshape(4, n)
+    qn = B[:n]
+    x = B[n:]
+    X3 = x.reshape(3, n)
+    x[:] = x0
+    qs = x[:n]
+    U2 = np.zeros(op.nb * n + 3)
+    U2v = U2[:op.nb * n].reshape(op.nb, n)
+    U2[-2] = 0.0  # (τ − 1) F: zero for the constant torque
+    new = np.empty((3, n))
+    tmp = np.empty(n)
+    delta = float(V @ qs)
+    rec = rd = None
+    record_from = 0 if transient else None
+    d_period = np.empty(N)
+    kp = 1.0 + alpha
+    step = 0
+    while step < total:
+        if record_from is not None and rec is None:
+            rec, rd = np.empty((total - record_from + 1, 3 * n)), np.empty(total - record_from + 1)
+            rec[0], rd[0] = x, delta
+        j = step % N
+        j1 = (step + 1) % N
+        np.matmul(Ucoef, X3, out=U2v)
+        U2[-3] = kp * fe_tab[j1] - alpha * fe_tab[j] + alpha * kap_tab[j] * delta
+        if ratio is not None:
+            tau1 = float(ratio((step + 1) * h))
+            U2[-2] = kp * tau1 - alpha * tau_prev - 1.0
+            tau_prev = tau1
+        if fhist is not None:
+            g1 = float(fhist((step + 1) * h))
+            U2[-1] = kp * g1 - alpha * g_prev
+            g_prev = g1
+        np.matmul(S, U2, out=qn)
+        c = kp * kap_tab[j1]
+        d_star = float(V @ qn)
+        coef = c * d_star / (1.0 + c * sz)
+        np.subtract(qn, np.multiply(z, coef, out=tmp), out=qn)  # Sherman–Morrison
+        np.matmul(Cmat, B4, out=new)
+        np.copyto(X3, new)
+        delta = d_star - coef * sz
+        step += 1
+        if rec is not None:
+            i = step - record_from
+            rec[i], rd[i] = x, delta
+        elif not transient:
+            d_period[j] = delta
+            if j1 == 0:  # end of a period
+                if periods.end(x, d_period, step):
+                    delta = float(V @ qs)
+                if periods.record_from is not None:
+                    record_from = step
+                    total = step + N * int(periods.record_periods)
+    return rec, rd, record_from, step
+
+
+def _recorded(s, rec, rd, q_ref, d_ref, record_from, h, N, transient, static):
+    """Times, displacements (mean rigid motion removed), velocities, accelerations, mesh deflection, stiffness,
+    error and force of the record, and the mesh force at the LTCA positions (periodic mode)."""
+    n = s.n_free
+    rq, rv, ra = rec[:, :n] + q_ref, rec[:, n:2 * n], rec[:, 2 * n:]
+    rd = rd + d_ref
+    if not transient:  # whole periods, end point excluded
+        rq, rv, ra, rd = rq[:-1], rv[:-1], ra[:-1], rd[:-1]
+    t = (record_from + np.arange(rd.size)) * h
+    k, em = s.excitation_at(t)
+    ddelta = rv @ s.V
+    W = k * (rd - em) + s.mesh_damping * ddelta
+    W_positions = None if transient else _position_force(s, s.speed * t[-N:], rd[-N:], ddelta[-N:])
+    if s.rigid.shape[1]:  # report displacements with the mean rigid motion removed (as the HB does)
+        mean = rq.mean(axis=0)
+        rq = rq - (mean - static.remove_rigid(mean))
+    return t, rq, rv, ra, rd, k, em, W, W_positions
+
+
+def _convergence(periods, tolerance, force, steps, t_loop, setup_time) -> dict:
+    """The response's ``convergence`` record (``force``: the mesh force the contact-loss check reads)."""
+    changes = periods.changes
+    rate = None
+    if len(changes) >= 3 and changes[-2] > 0:
+        rate = float((changes[-1] / changes[-3]) ** 0.5) if changes[-3] > 0 else None
+    return {"converged": bool(periods.converged), "periods_to_converge": periods.periods_run, "tolerance": tolerance,
+            "extrapolations": periods.extrapolations,
+            "last_change": changes[-1] if changes else None, "contraction_per_period": rate,
+            "min_mesh_force": float(force.min()), "contact_loss": bool(force.min() < 0),
+            "step_time_us": t_loop / max(steps, 1) * 1e6, "steps": steps, "setup_time": setup_time}
+
+
 def _position_force(s, angle, delta, rate):
     """W = k_m (δ − e_m) + c_m δ̇ at the LTCA positions from one recorded period (angles [rad] ascending,
     δ [m], δ̇ [m/s]); at a position between steps δ and δ̇ are interpolated linearly (second order, as Newmark)."""
@@ -345,32 +364,6 @@ def _position_force(s, angle, delta, rate):
     d = np.interp(np.mod(th, period), a[order], delta[order], period=period)
     v = np.interp(np.mod(th, period), a[order], rate[order], period=period)
     return k * (d - e) + s.mesh_damping * v
-
-
-def _rre(starts, n):
-    """Reduced-rank extrapolation of period-start states x_0..x_{k+1} (rows) towards the periodic fixed point.
-
-    With u_j = x_{j+1} − x_j, minimise ‖Σ γ_j u_j‖ subject to Σ γ_j = 1 and return Σ γ_j x_j (exact for an
-    affine map whose transient lives in a k-dimensional invariant subspace). Displacement, velocity and
-    acceleration blocks are scaled to equal weight.
-    """
-    U = np.diff(starts, axis=0)
-    w = np.ones(starts.shape[1])
-    for blk in (slice(0, n), slice(n, 2 * n), slice(2 * n, 3 * n)):
-        nrm = np.linalg.norm(U[:, blk])
-        if nrm > 0:
-            w[blk] = 1.0 / nrm
-    Uw = U * w
-    G = Uw @ Uw.T
-    G /= max(np.abs(G).max(), 1e-300)
-    k = G.shape[0]
-    kkt = np.block([[G, np.ones((k, 1))], [np.ones((1, k)), np.zeros((1, 1))]])
-    rhs = np.zeros(k + 1)
-    rhs[-1] = 1.0
-    g = np.linalg.lstsq(kkt, rhs, rcond=1e-13)[0][:k]  # min γᵀGγ subject to Σγ = 1 (G may be singular)
-    if not np.all(np.isfinite(g)) or np.abs(g).max() > 1e4:  # ill-conditioned: keep the integrated state
-        return starts[-1]
-    return g @ starts[:-1]
 
 
 def integrate_newmark_direct(system, steps, *, steps_per_period, alpha=0.0, start="static"):
