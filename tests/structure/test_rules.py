@@ -46,7 +46,6 @@ ALLOWED_IMPORTS = {
 ALLOWED_LONG = {
     "helixdyn.dynamics.sweep:_assemble": "the sweep's Dataset, split with run_sweep on the speed branch (#25)",
     "helixdyn.commands.dynamics:run": "the dynamics command, split on the own-gear branch (#22)",
-    "helixdyn.report.figures:layout_sketch": "moves into the figures package on the own-gear branch (#22)",
 }
 #: modules whose ``__all__`` still names imported objects: reason and issue
 ALLOWED_REEXPORTS: dict[str, str] = {}

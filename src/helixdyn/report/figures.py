@@ -43,11 +43,27 @@ def layout_sketch(model, pair=None, title: str = ""):
     -------
     matplotlib.figure.Figure
     """
-    from matplotlib.patches import Polygon, Rectangle
     plt = _plt()
     fig, ax = plt.subplots(figsize=(9.0, 4.6))
     ax.grid(False)
-    # transverse coordinate: distance from the first shaft's axis along the line of centres
+    across = _line_of_centres(model)
+    lo, hi = _draw_shafts(ax, model, across)
+    lo, hi, centre = _draw_gears(ax, model, pair, across, lo, hi)
+    span = max(hi - lo, 1.0)
+    lo, hi = _draw_bearings(ax, model, across, centre, span, lo, hi)
+    _draw_power_nodes(ax, model, across, span)
+    zs = 1e3 * np.array([n.position[2] for n in model.nodes])
+    ax.set_xlim(zs.min() - 0.4 * span, zs.max() + 0.4 * span)
+    ax.set_ylim(lo - 0.12 * span, hi + 0.14 * span)
+    ax.set_aspect("equal")
+    ax.set_xlabel("axial position z [mm]")
+    ax.set_ylabel("position along the line of centres [mm]")
+    ax.set_title(title or "System layout (paper Fig. 3 layout): shafts, bearings, gears, power nodes")
+    return fig
+
+
+def _line_of_centres(model):
+    """node index -> transverse coordinate [mm]: distance from the first shaft's axis along the line of centres."""
     axes_xy = {s.name: model.nodes[int(s.node_indices[0])].position[:2] for s in model.shafts}
     origin = next(iter(axes_xy.values())) if axes_xy else np.zeros(2)
     direction = np.array([1.0, 0.0])
@@ -58,7 +74,12 @@ def layout_sketch(model, pair=None, title: str = ""):
 
     def across(node):
         return 1e3 * float((model.nodes[node].position[:2] - origin) @ direction)
+    return across
 
+
+def _draw_shafts(ax, model, across):
+    """Shaft elements at their outer (and bore) diameter, axis lines and shaft names; the transverse extent."""
+    from matplotlib.patches import Rectangle
     lo, hi = np.inf, -np.inf
     for s in model.shafts:
         el = s.elements
@@ -81,6 +102,13 @@ def layout_sketch(model, pair=None, title: str = ""):
         ax.annotate(s.name, (1e3 * model.nodes[end].position[2], across(end)), textcoords="offset points",
                     xytext=(6 if at_end else -6, 0), ha="left" if at_end else "right", va="center", fontsize=8.5,
                     fontweight="bold")
+    return lo, hi
+
+
+def _draw_gears(ax, model, pair, across, lo, hi):
+    """The gears as blocks of reference and tip diameter and face width (markers without ``pair``), labelled
+    on the outer side; the transverse extent and the line of centres' midpoint between the gears."""
+    from matplotlib.patches import Rectangle
     gear_nodes = {}
     if model.mesh is not None:
         gear_nodes = {model.mesh.pinion_node: pair.pinion if pair else None,
@@ -104,7 +132,13 @@ def layout_sketch(model, pair=None, title: str = ""):
             label, edge = name, y + side * 8
         ax.annotate(label, (z, edge), textcoords="offset points", xytext=(0, 6 * side), ha="center",
                     va="bottom" if side > 0 else "top", fontsize=7.5, zorder=6)
-    span = max(hi - lo, 1.0)
+    return lo, hi, centre
+
+
+def _draw_bearings(ax, model, across, centre, span, lo, hi):
+    """Each bearing as a pair of grounded triangles on its shaft's surface, named on the outer side; the
+    transverse extent."""
+    from matplotlib.patches import Polygon
     for bname, node in _bearing_nodes(model).items():
         nd = model.node(node)
         z, y = 1e3 * nd.position[2], across(nd.index)
@@ -120,6 +154,11 @@ def layout_sketch(model, pair=None, title: str = ""):
         ax.text(z, y + side * (radius + 1.2 * h), bname, ha="center", va="bottom" if side > 0 else "top",
                 fontsize=7.5, color="#1d3f6e")
         lo, hi = min(lo, y - radius - 1.8 * h), max(hi, y + radius + 1.8 * h)
+    return lo, hi
+
+
+def _draw_power_nodes(ax, model, across, span):
+    """Arrows into the input node and out of the output node, labelled with the node names."""
     for role, node in (("power in", model.input_node), ("power out", model.output_node)):
         if node is None:
             continue
@@ -131,14 +170,6 @@ def layout_sketch(model, pair=None, title: str = ""):
         ax.annotate(f"{role}\n({node})", (z + sgn * 0.12 * span, y), textcoords="offset points",
                     xytext=(4 * sgn, 0), ha="right" if sgn < 0 else "left", va="center", fontsize=7.5,
                     color="#b03030")
-    zs = 1e3 * np.array([n.position[2] for n in model.nodes])
-    ax.set_xlim(zs.min() - 0.4 * span, zs.max() + 0.4 * span)
-    ax.set_ylim(lo - 0.12 * span, hi + 0.14 * span)
-    ax.set_aspect("equal")
-    ax.set_xlabel("axial position z [mm]")
-    ax.set_ylabel("position along the line of centres [mm]")
-    ax.set_title(title or "System layout (paper Fig. 3 layout): shafts, bearings, gears, power nodes")
-    return fig
 
 
 def interference_diagram(frequencies, shares, torques, pinion_teeth, speed_range, harmonics, threshold,
