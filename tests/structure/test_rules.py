@@ -45,7 +45,6 @@ ALLOWED_IMPORTS = {
 #: functions over 80 lines still being split on other branches: reason and issue
 ALLOWED_LONG = {
     "helixdyn.dynamics.sweep:_assemble": "the sweep's Dataset, split with run_sweep on the speed branch (#25)",
-    "helixdyn.commands.dynamics:run": "the dynamics command, split on the own-gear branch (#22)",
 }
 #: modules whose ``__all__`` still names imported objects: reason and issue
 ALLOWED_REEXPORTS: dict[str, str] = {}

@@ -112,13 +112,38 @@ def run(args) -> int:
     int
         Exit code 0. Bad input raises `InputError` (the CLI prints one line and exits 2).
     """
+    import warnings
+
     from ..case import load_case
-    from ..dynamics.run import run_dynamics
-    from ..errors import InputError, positive_values, renamed
-    from ..pipeline import DEFAULT_CACHE
-    from ..run_defaults import choose_errors, choose_torques, describe_choices, torque_text
+    from ..gear.load import load_warnings
 
     case = load_case(args.case)
+    errors, torques, ltca, chosen = _choose_errors_and_torques(args, case)
+    extra = _solver_options(args)
+    folder = out_dir(args, case, run_name(errors, args.solver, args.mesh_stiffness, args.harmonics,
+                                          given_ltca=ltca is not None))
+    manifest = {"command": "dynamics", "case": case.name, "case_source": case.source, "errors": errors,
+                "speed_rpm": args.speed_rpm, "torques_Nm": torques, "solver": args.solver,
+                "harmonics": args.harmonics, "steps_per_mesh": args.steps_per_mesh,
+                "ltca_file": str(args.ltca) if args.ltca else None, "chosen_from_case": chosen,
+                **measured_gears(case, errors)}
+    estimate = _estimate(case, ltca, torques, errors, args)
+    with run_output(folder, args, manifest, estimate, chosen) as out:  # checked and locked before the solve
+        for message in load_warnings(case.pair, torques):
+            warnings.warn(message, stacklevel=1)
+        ds = _solve(args, case, errors, torques, ltca, extra)
+        print_report(ds)
+        names = _write_results(out, ds, args)
+    print(f"results written to {folder}/ (dynamics.nc, summary.csv" + (f", {', '.join(names)}" if names else "") + ")")
+    return 0
+
+
+def _choose_errors_and_torques(args, case):
+    """The error set, the torques and the LTCA of ``--ltca`` (or None), checked against each other, and the
+    record of what was chosen from the case (`helixdyn.run_defaults.describe_choices`)."""
+    from ..errors import InputError, positive_values, renamed
+    from ..run_defaults import choose_errors, choose_torques, describe_choices, torque_text
+
     why_errors = "given"
     ltca = None
     if args.ltca:
@@ -146,6 +171,13 @@ def run(args) -> int:
             raise InputError("--torque", f"{out[0]:g} N m is not one of the torques of {args.ltca} "
                                         f"({', '.join(f'{t:g}' for t in stored)} N m); run helixdyn ltca --torque "
                                         f"{out[0]:g} for it, or leave --ltca out")
+    return errors, torques, ltca, chosen
+
+
+def _solver_options(args) -> dict:
+    """The `run_dynamics` keywords of ``--harmonics``/``--steps-per-mesh`` (checked), ``--mesh-stiffness`` and
+    ``--no-error-estimate`` that differ from its defaults."""
+    from ..errors import InputError
     if args.harmonics is not None and not 1 <= args.harmonics <= MAX_HARMONICS:
         raise InputError("--harmonics", f"must be 1 .. {MAX_HARMONICS}, got {args.harmonics}")
     extra = {}
@@ -157,50 +189,51 @@ def run(args) -> int:
         extra["mesh_stiffness"] = args.mesh_stiffness
     if args.no_error_estimate:
         extra["error_estimate"] = False
+    return extra
+
+
+def _solve(args, case, errors, torques, ltca, extra):
+    """`run_dynamics` with a progress bar; its warnings printed one line each, its input errors named by the
+    command-line option."""
     import sys
     import warnings
 
+    from ..dynamics.run import run_dynamics
+    from ..errors import InputError
+    from ..pipeline import DEFAULT_CACHE
     from .progress import progress_bar
-    folder = out_dir(args, case, run_name(errors, args.solver, args.mesh_stiffness, args.harmonics,
-                                          given_ltca=ltca is not None))
-    manifest = {"command": "dynamics", "case": case.name, "case_source": case.source, "errors": errors,
-                "speed_rpm": args.speed_rpm, "torques_Nm": torques, "solver": args.solver,
-                "harmonics": args.harmonics, "steps_per_mesh": args.steps_per_mesh,
-                "ltca_file": str(args.ltca) if args.ltca else None, "chosen_from_case": chosen,
-                **measured_gears(case, errors)}
-    estimate = _estimate(case, ltca, torques, errors, args)
-    with run_output(folder, args, manifest, estimate, chosen) as out:  # checked and locked before the solve
-        from ..gear.load import load_warnings
-        for message in load_warnings(case.pair, torques):
-            warnings.warn(message, stacklevel=1)
-        with warnings.catch_warnings(record=True) as caught:
-            warnings.simplefilter("always")
-            try:
-                with progress_bar("dynamics", unit="torque") as bar:
-                    ds = run_dynamics(case, speed_rpm=args.speed_rpm, torques=torques, errors=errors,
-                                      solver=args.solver, harmonics=args.harmonics, ltca=ltca, cache=DEFAULT_CACHE,
-                                      progress=bar, **extra)
-            except InputError as exc:
-                if exc.field in ("speed_rpm", "torque", "harmonics"):
-                    raise InputError(f"--{exc.field.replace('_', '-')}", str(exc).split(": ", 1)[-1]) from None
-                raise
-        for w in caught:
-            print(f"helixdyn dynamics: warning: {w.message}", file=sys.stderr)
-        print_report(ds)
-        # every model choice the run made (resolved defaults included), as the dataset records them
-        out.manifest.update({"errors": ds.attrs["error_set"], "speed_rpm": ds.attrs["speed_rpm"],
-                             "solver": ds.attrs["solver"], "ltca": ds.attrs["ltca"],
-                             "ltca_detail": ds.attrs["ltca_detail"],
-                             "model": jsonable({k: v for k, v in ds.attrs.items() if k not in _NOT_MODEL})})
-        out.write_dataset(ds, "dynamics.nc")
-        names = []
-        if not args.no_figures:
-            from ..dynamics.figures import figures
-            names = write_figures(out, figures(ds))
-        from ..dynamics.summary import summary_rows
-        out.write_text("summary.csv", csv_text(summary_rows(ds)))
-    print(f"results written to {folder}/ (dynamics.nc, summary.csv" + (f", {', '.join(names)}" if names else "") + ")")
-    return 0
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        try:
+            with progress_bar("dynamics", unit="torque") as bar:
+                ds = run_dynamics(case, speed_rpm=args.speed_rpm, torques=torques, errors=errors,
+                                  solver=args.solver, harmonics=args.harmonics, ltca=ltca, cache=DEFAULT_CACHE,
+                                  progress=bar, **extra)
+        except InputError as exc:
+            if exc.field in ("speed_rpm", "torque", "harmonics"):
+                raise InputError(f"--{exc.field.replace('_', '-')}", str(exc).split(": ", 1)[-1]) from None
+            raise
+    for w in caught:
+        print(f"helixdyn dynamics: warning: {w.message}", file=sys.stderr)
+    return ds
+
+
+def _write_results(out, ds, args) -> list:
+    """Record the run's model choices in the manifest, write dynamics.nc, the figures (unless ``--no-figures``)
+    and summary.csv; returns the figure file names."""
+    # every model choice the run made (resolved defaults included), as the dataset records them
+    out.manifest.update({"errors": ds.attrs["error_set"], "speed_rpm": ds.attrs["speed_rpm"],
+                         "solver": ds.attrs["solver"], "ltca": ds.attrs["ltca"],
+                         "ltca_detail": ds.attrs["ltca_detail"],
+                         "model": jsonable({k: v for k, v in ds.attrs.items() if k not in _NOT_MODEL})})
+    out.write_dataset(ds, "dynamics.nc")
+    names = []
+    if not args.no_figures:
+        from ..dynamics.figures import figures
+        names = write_figures(out, figures(ds))
+    from ..dynamics.summary import summary_rows
+    out.write_text("summary.csv", csv_text(summary_rows(ds)))
+    return names
 
 
 #: dataset attributes that describe the file or the run's timing rather than a model choice
