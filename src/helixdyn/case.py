@@ -187,12 +187,6 @@ class Case:
         torques = tuple(torques) if torques is not None else self.torques(es.name)
         return self.pair, es, torques, model
 
-    @property
-    def system(self):
-        """The gear–shaft–bearing model of the `[system]` table (see docs/system.md and `helixdyn.pipeline`)."""
-        from .pipeline import system_model
-        return system_model(self)
-
 
 def _with_modifications(modifications: GearErrors, errors: GearErrors) -> GearErrors:
     """A gear's deviations with the case's modifications, unless they are measured flanks as made (which have the

@@ -1,6 +1,6 @@
 """From a case to a system model: the LTCA → system orchestration, in one place.
 
-The commands (``helixdyn modes``, ``helixdyn static``) and `Case.system` build their system model here:
+The commands (``helixdyn modes``, ``helixdyn static``) and the library build a case's system model here:
 
 1. `mesh_stiffness` decides where the mean mesh stiffness k̄ comes from (``[system.mesh].stiffness``): a given
    value, ISO 6336-1 method B, or the mean k_m of the LTCA at the operating torque;

@@ -58,9 +58,10 @@ def _ltca(values: dict, prefix: str, case, run) -> None:
 
 def _system(values: dict, name: str, torque: float) -> None:
     import helixdyn
+    from helixdyn.pipeline import system_model
     from helixdyn.system import solve_modes, solve_static
 
-    model = helixdyn.load_case(name).system
+    model = system_model(helixdyn.load_case(name))
     modes = solve_modes(model, MODES)
     values[f"{name}.modes.frequency"] = np.asarray(modes.frequencies, float)
     values[f"{name}.modes.mesh_energy"] = np.asarray(modes.mesh_energy, float)

@@ -37,8 +37,6 @@ ALLOWED_IMPORTS = {
     ("helixdyn.contact.ltca", "helixdyn.deflection.coupled_ltca"):
         "run_ltca(case) runs the coupled LTCA when the case asks: the case-level dispatch sits in the contact layer "
         "(#23 follow-up: a case-level run_ltca above contact/ and deflection/)",
-    ("helixdyn.case", "helixdyn.pipeline"):
-        "Case.system builds the system model through the pipeline above it (#22 splits case.py)",
     ("helixdyn.plots", "helixdyn.tolerance.result"):
         "plots.py reads the tolerance study's feature names from the result it draws (#22, one figures package)",
 }

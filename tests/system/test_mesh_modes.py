@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from helixdyn import load_case
+from helixdyn.pipeline import system_model
 from helixdyn.system import solve_modes
 from helixdyn.system.modal import MESH_MODE_SHARE, find_mesh_modes
 
@@ -16,7 +17,7 @@ HELIXDYN = str(Path(sys.executable).with_name("helixdyn"))
 
 @pytest.fixture(scope="module")
 def spur():
-    return load_case(SPUR).system
+    return system_model(load_case(SPUR))
 
 
 def test_dominant_mesh_mode_above_the_first_12_modes_is_found(spur):

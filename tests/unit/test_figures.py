@@ -8,6 +8,7 @@ import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
 from helixdyn import load_case, plots, run_ltca  # noqa: E402
+from helixdyn.pipeline import system_model  # noqa: E402
 
 
 @pytest.fixture(scope="module")
@@ -48,7 +49,7 @@ def test_contact_pattern_panels_share_one_colour_scale(ds):
 
 def test_mode_shapes_have_labels_and_title():
     res = __import__("helixdyn.system", fromlist=["solve_modes"]).solve_modes(
-        load_case("textbook_spur_rotor").system, 4)
+        system_model(load_case("textbook_spur_rotor")), 4)
     fig = plots.plot_mode_shapes(res)
     assert fig._suptitle is not None and "Mode shapes" in fig._suptitle.get_text()
     assert all(a.get_ylabel() for a in np.asarray(fig.axes).reshape(-1, 2)[:, 0])
