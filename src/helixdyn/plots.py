@@ -346,7 +346,6 @@ def plot_tolerance_study(study, output: str = "lste_peak_to_peak", torque=None, 
     -------
     matplotlib.figure.Figure
     """
-    from .tolerance.result import FEATURES
     plt = _plt()
     ds = study.dataset
     values, free, target = study.values(output, torque, speed)
@@ -367,7 +366,7 @@ def plot_tolerance_study(study, output: str = "lste_peak_to_peak", torque=None, 
     try:
         share = study.sensitivity().sel(output=target, torque=t)
         order = np.argsort(share.values)
-        names = [FEATURES[str(share.input.values[i])] for i in order]
+        names = [study.feature_label(str(share.input.values[i])) for i in order]
         bx.barh(names, share.values[order], color="#55a868")
         bx.set_xlim(0, 1)
         bx.set_xlabel("share of the variance explained alone (first order)", fontsize=8)

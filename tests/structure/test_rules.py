@@ -37,8 +37,6 @@ ALLOWED_IMPORTS = {
     ("helixdyn.contact.ltca", "helixdyn.deflection.coupled_ltca"):
         "run_ltca(case) runs the coupled LTCA when the case asks: the case-level dispatch sits in the contact layer "
         "(#23 follow-up: a case-level run_ltca above contact/ and deflection/)",
-    ("helixdyn.plots", "helixdyn.tolerance.result"):
-        "plots.py reads the tolerance study's feature names from the result it draws (#22, one figures package)",
 }
 #: functions over 80 lines still being split on other branches: reason and issue
 ALLOWED_LONG = {

@@ -122,6 +122,11 @@ class ToleranceStudy:
         ds = self.dataset
         return {k: ds[k].values for k in FEATURES if k in ds and np.ptp(ds[k].values) > 0}
 
+    @staticmethod
+    def feature_label(name: str) -> str:
+        """The label of the drawn value ``name`` (a sensitivity input): ``pinion_runout`` -> ``pinion runout``."""
+        return FEATURES[name]
+
     def sensitivity(self, bins: int | None = None):
         """First-order share of each output's variance explained by each drawn value alone, per torque.
 
