@@ -39,9 +39,7 @@ ALLOWED_IMPORTS = {
         "(#23 follow-up: a case-level run_ltca above contact/ and deflection/)",
 }
 #: functions over 80 lines still being split on other branches: reason and issue
-ALLOWED_LONG = {
-    "helixdyn.dynamics.sweep:_assemble": "the sweep's Dataset, split with run_sweep on the speed branch (#25)",
-}
+ALLOWED_LONG: dict[str, str] = {}
 #: modules whose ``__all__`` still names imported objects: reason and issue
 ALLOWED_REEXPORTS: dict[str, str] = {}
 MODULE_LINES, FUNCTION_LINES = 420, 80

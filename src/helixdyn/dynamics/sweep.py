@@ -268,19 +268,7 @@ def _assemble(case, ltca, es, torques, speeds, contexts, ops, tasks, results, hi
     import xarray as xr
 
     from .outputs import NORMAL, motion_nodes
-    nt, ns = len(torques), speeds.size
-    data = {k: np.empty((nt, ns)) for k in QUANTITIES}
-    n_b = contexts[0].out_dofs.shape[0]
-    acc = np.empty((nt, ns, n_b, 3))
-    histories = {}
-    pos = {float(s): j for j, s in enumerate(speeds)}
-    for (i, (block, _)), (out, a, h, _) in zip(tasks, results):
-        cols = [pos[float(s)] for s in block]
-        for k in QUANTITIES:
-            data[k][i, cols] = out[k]
-        acc[i, cols] = a
-        for s, v in h.items():
-            histories[(i, s)] = v
+    data, acc, histories = _gather(len(torques), speeds, contexts[0].out_dofs.shape[0], tasks, results)
     model = ops[0]["model"]
     bearings = [role.split(" ", 1)[1] for nm, role in motion_nodes(model) if role.startswith("bearing")]
     bnodes = [nm for nm, role in motion_nodes(model) if role.startswith("bearing")]
@@ -335,20 +323,42 @@ def _assemble(case, ltca, es, torques, speeds, contexts, ops, tasks, results, hi
                "software": "helixdyn", "citation": getattr(case, "citation", ""),
                "rms_note": "RMS from the harmonics (Parseval); max/min W, p-p DTE and the contact-loss fraction "
                            "from the sampled period"})
-    if hist:
-        n_t = contexts[0].angle_samples.size
-        dh = np.full((nt, len(hist), n_t), np.nan)
-        wh = np.full((nt, len(hist), n_t), np.nan)
-        for (i, s), (d, w) in histories.items():
-            dh[i, hist.index(s)] = d
-            wh[i, hist.index(s)] = w
-        ds = ds.assign_coords(history_speed=("history_speed", np.asarray(hist), {"units": "rpm"}),
-                              history_angle=("sample", contexts[0].angle_samples,
-                                             {"units": "rad", "long_name": "pinion angle over one excitation cycle"}))
-        ds["dte_history"] = (("torque", "history_speed", "sample"), dh, {"units": "m", "long_name": "DTE over one "
-                                                                         "excitation period", **normal})
-        ds["mesh_force_history"] = (("torque", "history_speed", "sample"), wh,
-                                    {"units": "N", **normal, "long_name": "mesh force over one period"})
+    return _with_histories(ds, hist, histories, contexts[0].angle_samples, len(torques)) if hist else ds
+
+
+def _gather(nt, speeds, n_b, tasks, results):
+    """The blocks' results on the (torque, speed) grid: the scalar figures, the bearing accelerations and the
+    {(torque index, speed): (DTE, mesh force)} histories."""
+    data = {k: np.empty((nt, speeds.size)) for k in QUANTITIES}
+    acc = np.empty((nt, speeds.size, n_b, 3))
+    histories = {}
+    pos = {float(s): j for j, s in enumerate(speeds)}
+    for (i, (block, _)), (out, a, h, _) in zip(tasks, results):
+        cols = [pos[float(s)] for s in block]
+        for k in QUANTITIES:
+            data[k][i, cols] = out[k]
+        acc[i, cols] = a
+        for s, v in h.items():
+            histories[(i, s)] = v
+    return data, acc, histories
+
+
+def _with_histories(ds, hist, histories, angles, nt):
+    """``ds`` with the DTE and mesh force over one excitation period at the history speeds ``hist``."""
+    from .outputs import NORMAL
+    normal = {"direction": NORMAL}
+    dh = np.full((nt, len(hist), angles.size), np.nan)
+    wh = np.full((nt, len(hist), angles.size), np.nan)
+    for (i, s), (d, w) in histories.items():
+        dh[i, hist.index(s)] = d
+        wh[i, hist.index(s)] = w
+    ds = ds.assign_coords(history_speed=("history_speed", np.asarray(hist), {"units": "rpm"}),
+                          history_angle=("sample", angles,
+                                         {"units": "rad", "long_name": "pinion angle over one excitation cycle"}))
+    ds["dte_history"] = (("torque", "history_speed", "sample"), dh, {"units": "m", "long_name": "DTE over one "
+                                                                     "excitation period", **normal})
+    ds["mesh_force_history"] = (("torque", "history_speed", "sample"), wh,
+                                {"units": "N", **normal, "long_name": "mesh force over one period"})
     return ds
 
 
