@@ -37,25 +37,11 @@ ALLOWED_IMPORTS = {
     ("helixdyn.contact.ltca", "helixdyn.deflection.coupled_ltca"):
         "run_ltca(case) runs the coupled LTCA when the case asks: the case-level dispatch sits in the contact layer "
         "(#23 follow-up: a case-level run_ltca above contact/ and deflection/)",
-    ("helixdyn.case", "helixdyn.pipeline"):
-        "Case.system builds the system model through the pipeline above it (#22 splits case.py)",
-    ("helixdyn.plots", "helixdyn.tolerance.result"):
-        "plots.py reads the tolerance study's feature names from the result it draws (#22, one figures package)",
 }
 #: functions over 80 lines still being split on other branches: reason and issue
-ALLOWED_LONG = {
-    "helixdyn.dynamics.newmark:integrate_newmark": "Newmark/HHT-α loop, split on the speed branch (#25)",
-    "helixdyn.contact.solver:solve_contact": "the contact Newton loop, compiled and split on the speed branch (#25)",
-    "helixdyn.dynamics.sweep:_assemble": "the sweep's Dataset, split with run_sweep on the speed branch (#25)",
-    "helixdyn.commands.dynamics:run": "the dynamics command, split on the own-gear branch (#22)",
-    "helixdyn.report.figures:layout_sketch": "moves into the figures package on the own-gear branch (#22)",
-}
+ALLOWED_LONG: dict[str, str] = {}
 #: modules whose ``__all__`` still names imported objects: reason and issue
-ALLOWED_REEXPORTS = {
-    "helixdyn.dynamics.nonlinear": "MeshForceTable, table_torques, GRID from mesh_force (#25 splits nonlinear)",
-    "helixdyn.dynamics.sweep": "TorqueContext, build_context, solve_speeds from sweep_point (#25 splits sweep)",
-    "helixdyn.contact.fe.cache": "cache_folder, DamagedEntry, resolution_named; the commands read them there (#24)",
-}
+ALLOWED_REEXPORTS: dict[str, str] = {}
 MODULE_LINES, FUNCTION_LINES = 420, 80
 
 
