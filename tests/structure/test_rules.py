@@ -38,7 +38,7 @@ ALLOWED_IMPORTS = {
         "run_ltca(case) runs the coupled LTCA when the case asks: the case-level dispatch sits in the contact layer "
         "(#23 follow-up: a case-level run_ltca above contact/ and deflection/)",
 }
-#: functions over 80 lines still being split on other branches: reason and issue
+#: functions over 80 lines that stay long: reason (prefer "# long because ..." above the function)
 ALLOWED_LONG: dict[str, str] = {}
 #: modules whose ``__all__`` still names imported objects: reason and issue
 ALLOWED_REEXPORTS: dict[str, str] = {}
