@@ -321,7 +321,7 @@ def test_dynamics_refuses_the_ltca_of_another_pair(tmp_path, cache):
     res = run("ltca", "textbook_spur_rotor", "--positions", "4", "--points", "6", "--torque", "150", "--no-figures",
               "--out", str(tmp_path))
     assert res.returncode == 0, res.stderr
-    nc = next(tmp_path.glob("*/ltca-*/ltca.nc")  # DIR/<case>/<run name>)
+    nc = next(tmp_path.glob("*/ltca-*/ltca.nc"))  # DIR/<case>/<run name>
     res = run("dynamics", "yuan2018", "--ltca", str(nc), "--torque", "150", "--out", str(tmp_path / "d"))
     one_line(res, 2, "--ltca", "another gear pair", "z 25/50", "z 20/20")
 
