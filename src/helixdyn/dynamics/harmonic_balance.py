@@ -10,9 +10,11 @@ coordinate couples the harmonics, so with the receptances u_n = D_n⁻¹ V and g
 
     δ_n + g_n Σ_m κ_{n−m} δ_m = Vᵀ D_0⁺ F δ_{n0} + g_n (k_m e_m)_n,   |n| ≤ H,
 
-a dense (2H+1) complex system; then every DOF follows as X_n = D_0⁺F δ_{n0} − u_n r_n. For the truncated
-excitation series this is the exact periodic solution up to the retained harmonics H of δ: the only error is
-the truncation of δ (reported as the relative size of the last harmonic). D_n is factored once per harmonic
+a (2H+1) complex system (`mesh_balance`: dense up to a few hundred harmonics, iterative with FFT products
+beyond, so that a hunting cycle of thousands of mesh periods fits in memory); then every DOF follows as
+X_n = D_0⁺F δ_{n0} − u_n r_n. For the truncated excitation series this is the exact periodic solution up to
+the retained harmonics H of δ: the only error is the truncation of δ (reported as the relative size of the last
+harmonic). D_n is factored once per harmonic
 (sparse LU, one right-hand side each: the receptance to the mesh vector). D_0 = K̄ is singular on the rigid
 modes of a free gear train; it is solved on a gauge and the mean displacement is returned M-orthogonal to them.
 """
@@ -27,6 +29,7 @@ import scipy.sparse.linalg as spla
 
 from ..errors import InputError
 from ..threads import single_blas_thread
+from .mesh_balance import solve_balance
 from .solution import ParametricInstabilityWarning, PeriodicResponse, position_force
 
 __all__ = ["solve_harmonic_balance", "mesh_receptances"]
@@ -160,7 +163,7 @@ def solve_harmonic_balance(system, harmonics=None, samples_per_period=None, stab
     u, g, static, rec_residual = mesh_receptances(s, H)
     wF = static.solve(s.load)
     kappa, ke = excitation_harmonics(s.mesh, H)
-    delta, r, residual = _balance(g, kappa, ke[H:], s.V @ wF)
+    delta, r, residual = solve_balance(g, kappa, ke[H:], s.V @ wF)
     X = -u * r[:, None]
     X[0] += wF
     X[0] = static.remove_rigid(X[0].real).astype(complex)
@@ -221,33 +224,16 @@ def excitation_harmonics(mesh, H):
     Hk = mesh.harmonics
     kappa = mesh.stiffness_harmonics(2 * H)
     kappa[2 * H] = 0.0
-    ke_full = np.convolve(mesh.stiffness_harmonics(Hk), mesh.error_harmonics(Hk))  # index n + 2Hk
+    k_h, e_h = mesh.stiffness_harmonics(Hk), mesh.error_harmonics(Hk)
+    if Hk > 500:  # a long cycle: by FFT (the direct sum is O(H²), seconds at H = 16 000)
+        from scipy.signal import fftconvolve
+        ke_full = fftconvolve(k_h, e_h)
+    else:
+        ke_full = np.convolve(k_h, e_h)  # index n + 2Hk
     ke = np.zeros(2 * H + 1, complex)
     m = min(H, 2 * Hk)
     ke[H - m:H + m + 1] = ke_full[2 * Hk - m:2 * Hk + m + 1]
     return kappa, ke
-
-
-def _balance(g, kappa, forcing, static_delta):
-    """δ_n (n = 0..H) of δ_n + g_n Σ_m κ_{n−m} δ_m = g_n (k_m e_m)_n + Vᵀ K̄⁺F δ_{n0} with δ_{−m} = conj(δ_m), as a
-    real 2(H+1) system; also r_n = Σ_m κ_{n−m} δ_m − (k_m e_m)_n and the relative residual of the solve."""
-    H = g.size - 1
-    n = np.arange(H + 1)
-    # Σ_m κ_{n−m} δ_m = (K1 δ)_n + (K2 conj δ)_n over m = 0..H (the mesh damping acts on δ̇ only: no ė_m term)
-    K1 = kappa[(n[:, None] - n[None, :]) + 2 * H]
-    K2 = kappa[(n[:, None] + n[None, :]) + 2 * H]
-    K2[:, 0] = 0.0
-    b = g * forcing
-    b[0] += static_delta
-    P, Q = g[:, None] * K1, g[:, None] * K2
-    P[np.diag_indices_from(P)] += 1.0
-    A = np.block([[P.real + Q.real, Q.imag - P.imag], [P.imag + Q.imag, P.real - Q.real]])
-    rhs = np.concatenate([b.real, b.imag])
-    with single_blas_thread():
-        sol = np.linalg.solve(A, rhs)
-    residual = float(np.linalg.norm(A @ sol - rhs) / max(np.linalg.norm(rhs), 1e-300))
-    delta = sol[:H + 1] + 1j * sol[H + 1:]
-    return delta, K1 @ delta + K2 @ np.conj(delta) - forcing, residual
 
 
 def _sampled_motion(X, w0, n_t):

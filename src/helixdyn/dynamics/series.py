@@ -85,12 +85,15 @@ class MeshSeries:
         """(k_m [N/m], e_m [m], de_m/dθ [m/rad]) at pinion angle(s) [rad]."""
         a = np.asarray(angle, float)
         n = np.arange(self.harmonics + 1)
-        z = np.exp(1j * self.order * np.multiply.outer(a, n))
         w = np.where(n == 0, 1.0, 2.0)
-        k = (z * (w * self.stiffness_coefficients)).real.sum(-1)
         ce = w * self.error_coefficients
-        e = (z * ce).real.sum(-1)
-        de = (z * (1j * self.order * n * ce)).real.sum(-1)
+        c = np.stack([w * self.stiffness_coefficients, ce, 1j * self.order * n * ce], axis=-1)  # (H+1, 3)
+        flat = a.ravel()
+        out = np.empty((flat.size, 3))
+        chunk = max(1, 2**22 // n.size)  # angles per block: e^{i n ν θ} held for ~4M terms at a time
+        for i in range(0, flat.size, chunk):
+            out[i:i + chunk] = (np.exp(1j * self.order * np.multiply.outer(flat[i:i + chunk], n)) @ c).real
+        k, e, de = (out[:, j].reshape(a.shape) for j in range(3))
         return k, e, de
 
     def position_angles(self) -> np.ndarray:

@@ -70,10 +70,22 @@ class PeriodicResponse:
 def position_force(series, delta, rate_factor, damping):
     """W = k_m (δ − e_m) + c_m δ̇ [N] at the LTCA positions of `series` (`MeshSeries.position_angles`) from the
     one-sided harmonics δ_n (n = 0..H, e^{i n ω₀ t}) of the mesh deflection [m]; ``rate_factor`` = ω₀ [rad/s]
-    (δ̇_n = i n ω₀ δ_n), ``damping`` c_m [N s/m]."""
-    angle = series.position_angles()
-    k, e, _ = series.evaluate(angle)
+    (δ̇_n = i n ω₀ δ_n), ``damping`` c_m [N s/m]. Positions on the uniform grid j·period/N (an LTCA table) are
+    read from an inverse FFT on a multiple of that grid (O(H log H)); other angles are summed directly."""
+    angle = np.asarray(series.position_angles(), float)
     n = np.arange(len(delta))
-    z = np.exp(1j * series.order * np.multiply.outer(np.asarray(angle, float), n))
     w = np.where(n == 0, 1.0, 2.0) * np.asarray(delta)
+    N = angle.size
+    if N and np.allclose(angle, np.arange(N) * (series.period / N), rtol=0.0, atol=1e-9 * series.period):
+        step = max(-(-(2 * n.size) // N), -(-(2 * series.harmonics + 2) // N))
+        M = N * step
+        y = np.zeros(M // 2 + 1, complex)
+        y[:n.size] = np.asarray(delta) * M
+        d = np.fft.irfft(y, M)[::step]
+        y[:n.size] *= 1j * rate_factor * n
+        dd = np.fft.irfft(y, M)[::step]
+        k, e, _ = (x[::step] for x in series.sample(M))
+        return k * (d - e) + damping * dd
+    k, e, _ = series.evaluate(angle)
+    z = np.exp(1j * series.order * np.multiply.outer(angle, n))
     return k * (z @ w).real - k * e + damping * (z @ (w * (1j * rate_factor * n))).real

@@ -18,6 +18,7 @@ from scipy.sparse.csgraph import reverse_cuthill_mckee
 from ..errors import InputError
 from ..threads import single_blas_thread
 from .harmonic_balance import _aligned, excitation_harmonics  # the single-point solver's pattern and excitation
+from .mesh_balance import SWEEP_DENSE_HARMONICS, solve_balance
 from .reduced import (
     STATE_SPACE_TOLERANCE,
     ModalBasis,
@@ -230,8 +231,14 @@ def full_receptance(ctx: TorqueContext, w, omega):
 
 def balance(ctx: TorqueContext, g):
     """DTE harmonics δ_{−H..H} (S, 2H+1) of the (2H+1) harmonic-balance system on the mesh coordinate,
-    δ_n + g_n Σ_m κ_{n−m} δ_m = g_n (k_m e_m)_n + Vᵀ K̄⁺ F δ_{n0}, batched over the speeds; and r_n (S, H+1)."""
+    δ_n + g_n Σ_m κ_{n−m} δ_m = g_n (k_m e_m)_n + Vᵀ K̄⁺ F δ_{n0}, batched over the speeds; and r_n (S, H+1).
+    Beyond `SWEEP_DENSE_HARMONICS` (the batch of dense matrices, S (2H+1)² complex, would not fit) one speed at a
+    time by `mesh_balance.solve_balance`."""
     H = ctx.harmonics
+    if H > SWEEP_DENSE_HARMONICS:  # one speed at a time (dense or iterative by H alone: the same answer per block)
+        solved = [solve_balance(gi, ctx.kappa, ctx.ke[H:], ctx.static_delta) for gi in g]
+        delta = np.array([np.concatenate([np.conj(d[:0:-1]), d]) for d, _, _ in solved])
+        return delta, np.array([r for _, r, _ in solved])
     nn = np.arange(-H, H + 1)
     g2 = np.concatenate([np.conj(g[:, :0:-1]), g], axis=1)
     T = ctx.kappa[(nn[:, None] - nn[None, :]) + 2 * H]

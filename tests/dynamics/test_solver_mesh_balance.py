@@ -1,0 +1,127 @@
+"""The mesh-coordinate balance of a long excitation cycle: the iterative (FFT, GMRES) solve against the dense
+reference, its preconditioner, its failure, and the memory the estimates count for it."""
+import tracemalloc
+import types
+
+import numpy as np
+import pytest
+from solver_models import ME, two_gears
+
+from helixdyn.dynamics import mesh_balance, sweep_point
+from helixdyn.dynamics.harmonic_balance import excitation_harmonics, solve_harmonic_balance
+from helixdyn.dynamics.series import MeshSeries
+from helixdyn.dynamics.solution import position_force
+from helixdyn.errors import ConvergenceError
+
+K = 1e8
+TEETH = 20
+
+
+def hunting_series(periods, harmonics, seed=0, ripple=0.12, sidebands=0.004):
+    """k_m, e_m over a cycle of `periods` mesh periods: the mesh harmonics (multiples of `periods`) with
+    tooth-to-tooth sidebands between them, like the per-tooth errors of a hunting cycle."""
+    rng = np.random.default_rng(seed)
+    n = np.arange(harmonics + 1)
+    on_mesh = n % periods == 0
+    decay = 1.0 / (1.0 + n / periods) ** 2
+    noise = rng.normal(size=n.size) + 1j * rng.normal(size=n.size)
+    k = K * decay * np.where(on_mesh, ripple * np.exp(1j * n), sidebands * noise)
+    e = 1e-6 * decay * np.where(on_mesh, 0.5, 0.05) * (rng.normal(size=n.size) + 1j * rng.normal(size=n.size))
+    k[0], e[0] = K, 0.0
+    return MeshSeries.from_harmonics(periods * 2 * np.pi / TEETH, k, e)
+
+
+def system(periods=7, harmonics=300, ratio=0.9):
+    series = hunting_series(periods, harmonics)
+    speed = ratio * np.sqrt(K / ME) / TEETH  # mesh frequency at `ratio` of the mesh resonance
+    return two_gears(k=K, error=0.0, speed=speed, period=series.period, series=series)
+
+
+def rms(delta):
+    return np.sqrt(2 * np.sum(np.abs(delta[1:]) ** 2))
+
+
+@pytest.mark.parametrize("periods, ratio", [(7, 0.9), (31, 1.0), (13, 0.5)])
+def test_the_iterative_balance_equals_the_dense_one(monkeypatch, periods, ratio):
+    s = system(periods, harmonics=320, ratio=ratio)
+    dense = solve_harmonic_balance(s, harmonics=320, stability=False)
+    monkeypatch.setattr(mesh_balance, "DENSE_HARMONICS", 10)
+    fast = solve_harmonic_balance(s, harmonics=320, stability=False)
+    d0, d1 = dense.harmonics["mesh_deflection"], fast.harmonics["mesh_deflection"]
+    assert np.max(np.abs(d1 - d0)) <= 1e-9 * np.max(np.abs(d0[1:]))
+    assert rms(d1) == pytest.approx(rms(d0), rel=1e-9)
+    assert np.max(np.abs(fast.mesh_force - dense.mesh_force)) <= 1e-9 * np.ptp(dense.mesh_force)
+    assert fast.convergence["residual"] <= 10 * mesh_balance.TOLERANCE
+    assert dense.convergence["residual"] < 1e-12
+    assert rms(d0) > 0.1 * abs(d0[0])  # a dynamic response, not a static one that any solver gets right
+
+
+def test_the_sweep_balance_of_a_long_cycle_equals_its_dense_batch(monkeypatch):
+    s = system(11, harmonics=250)
+    kappa, ke = excitation_harmonics(s.mesh, 250)
+    rng = np.random.default_rng(1)
+    g = (1.0 + rng.normal(size=(3, 251)) + 1j * rng.normal(size=(3, 251))) / K  # three speeds' receptances
+    g[:, 0] = g[:, 0].real
+    ctx = types.SimpleNamespace(harmonics=250, kappa=kappa, ke=ke, static_delta=1e-5)
+    monkeypatch.setattr(sweep_point, "SWEEP_DENSE_HARMONICS", 1000)
+    d0, r0 = sweep_point.balance(ctx, g)
+    monkeypatch.setattr(sweep_point, "SWEEP_DENSE_HARMONICS", 10)
+    monkeypatch.setattr(mesh_balance, "DENSE_HARMONICS", 10)
+    d1, r1 = sweep_point.balance(ctx, g)
+    assert d1.shape == d0.shape and r1.shape == r0.shape
+    assert np.max(np.abs(d1 - d0)) <= 1e-9 * np.max(np.abs(d0))
+    assert np.max(np.abs(r1 - r0)) <= 1e-9 * np.max(np.abs(r0))
+
+
+def test_the_preconditioner_is_exact_for_a_mesh_periodic_stiffness():
+    """κ only on the multiples of P: the residue classes decouple exactly, one application solves the system."""
+    H, P = 200, 9
+    rng = np.random.default_rng(2)
+    kap = np.zeros(2 * H + 1, complex)
+    kap[P::P] = K * 0.1 * (rng.normal(size=kap[P::P].size) + 1j * rng.normal(size=kap[P::P].size))
+    kappa = np.concatenate([np.conj(kap[:0:-1]), kap])
+    g2 = (1.0 + rng.normal(size=2 * H + 1) + 1j * rng.normal(size=2 * H + 1)) / K
+    b = rng.normal(size=2 * H + 1) + 1j * rng.normal(size=2 * H + 1)
+    x = mesh_balance._preconditioner(g2, kappa, H) @ b
+    product = x + g2 * mesh_balance._Convolution(kappa, H)(x)
+    assert np.linalg.norm(product - b) <= 1e-12 * np.linalg.norm(b)
+
+
+def test_a_balance_that_does_not_converge_raises(monkeypatch):
+    s = system(7, harmonics=300, ratio=1.0)
+    for name, value in (("DENSE_HARMONICS", 10), ("MOST_BLOCK", 0), ("RESTART", 2), ("MOST_RESTARTS", 1)):
+        monkeypatch.setattr(mesh_balance, name, value)
+    with pytest.raises(ConvergenceError, match="relative residual .* --harmonics"):
+        solve_harmonic_balance(s, harmonics=300, stability=False)
+
+
+def test_the_position_force_by_fft_equals_the_direct_sum():
+    s = system(5, harmonics=60)
+    res = solve_harmonic_balance(s, harmonics=90, stability=False)
+    delta = res.harmonics["mesh_deflection"]
+    table = MeshSeries.from_samples(*(np.asarray(x) for x in (
+        np.arange(200) * s.mesh.period / 200, *s.mesh.sample(200)[:2])), harmonics=60)
+    fft = position_force(table, delta, s.fundamental, s.mesh_damping)
+    angle = table.position_angles()
+    k, e, _ = table.evaluate(angle)
+    n = np.arange(delta.size)
+    z = np.exp(1j * table.order * np.multiply.outer(angle, n))
+    w = np.where(n == 0, 1.0, 2.0) * delta
+    direct = k * (z @ w).real - k * e + s.mesh_damping * (z @ (w * 1j * s.fundamental * n)).real
+    assert np.max(np.abs(fft - direct)) <= 1e-9 * np.max(np.abs(direct))
+
+
+@pytest.mark.parametrize("harmonics, periods", [(300, 41), (3000, 201)])
+def test_the_counted_memory_bounds_the_balance(monkeypatch, harmonics, periods):
+    """`balance_memory` (what the estimates count) holds the traced peak of the solve, within a factor 3
+    (dense at H = 300, iterative with its preconditioner's blocks of 30 at H = 3000)."""
+    monkeypatch.setattr(mesh_balance, "DENSE_HARMONICS", 400)
+    s = system(periods, harmonics=harmonics)
+    kappa, ke = excitation_harmonics(s.mesh, harmonics)
+    g = 1.0 / (K * (1 - (np.arange(harmonics + 1) / periods / 0.9) ** 2 + 0.05j))
+    tracemalloc.start()
+    mesh_balance.solve_balance(g, kappa, ke[harmonics:], 1e-5)
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    counted = mesh_balance.balance_memory(harmonics)
+    assert peak <= counted <= 3 * peak, (peak, counted)
