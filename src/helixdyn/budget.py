@@ -34,6 +34,9 @@ RATES = {
     "newmark_step_dof": 2.0e-8,  # one Newmark step per DOF (rank-one update)
     "start": 3.0,  # process start, imports, writing [s]
 }
+#: how to shorten the excitation cycle of a dynamics run (its harmonics grow with the cycle's mesh periods)
+SHORTER_CYCLE = ('a shorter excitation cycle: --errors with a set that repeats per mesh, or cycle = "mesh" in the '
+                 "case's [ltca] table (helixdyn ltca --cycle mesh)")
 
 
 class EstimateShown(Exception):
@@ -215,8 +218,13 @@ def system_cost(case, what: str = "modes") -> Estimate:
                     f"system model: {n:,} DOF", "fewer shaft elements (a larger system.max_element_length_mm)")
 
 
-def dynamics_cost(case, torques, *, solver="hb", harmonics=None, steps_per_mesh=None, mesh_periods=2) -> Estimate:
-    """The cost of the dynamic response of `case` at `torques` (the LTCA of each torque not included)."""
+def dynamics_cost(case, torques, *, solver="hb", harmonics=None, steps_per_mesh=None, mesh_periods=2,
+                  cycle_samples=None) -> Estimate:
+    """The cost of the dynamic response of `case` at `torques` (the LTCA of each torque not included).
+
+    `cycle_samples` is the LTCA table's length over the excitation cycle (positions per mesh x `mesh_periods`);
+    the harmonic balance is counted at `response_harmonics`, with the balance on the mesh coordinate
+    (`balance_cost`) at that H."""
     n = max(system_dofs(case.raw.get("system")), 6)
     n_t = len(torques)
     if solver == "newmark":
@@ -225,25 +233,56 @@ def dynamics_cost(case, torques, *, solver="hb", harmonics=None, steps_per_mesh=
         seconds = n_t * steps * periods * n * RATES["newmark_step_dof"]
         memory = steps * n * 8.0 * 6 + 8.0 * n**2 * 4
         what = f"Newmark: {steps:,} steps per excitation period x ~{periods} periods x {n:,} DOF x {n_t} torque(s)"
-        shrink = "fewer --steps-per-mesh"
-    else:
-        h = harmonics or 30
-        seconds = n_t * RATES["hb_point"] * (n / 200.0) * (h / 30.0) ** 2 * 3
-        memory = 8.0 * (n * (2 * h + 1)) ** 2 / 20 + 8.0 * n**2 * 4
-        what = f"harmonic balance: {n:,} DOF x {2 * h + 1} harmonic terms x {n_t} torque(s)"
-        shrink = "fewer --harmonics"
-    return Estimate(seconds + RATES["start"], BASE_MEMORY + memory, what, shrink)
+        return Estimate(seconds + RATES["start"], BASE_MEMORY + memory, what, "fewer --steps-per-mesh")
+    h = response_harmonics(harmonics, cycle_samples)
+    receptances = h * 6e-4 * n / 200  # one sparse LU per harmonic (`reduced.state_space_pays`)
+    seconds = n_t * (RATES["hb_point"] * (n / 200.0) * 3 + 3 * receptances)  # the run and its two coarse checks
+    memory = 200.0 * n * (h + 1) + 8.0 * n**2 * 4  # receptances, harmonics, the sampled motion (n x 2H)
+    what = f"harmonic balance: {n:,} DOF x {n_t} torque(s)"
+    return Estimate(seconds + RATES["start"], BASE_MEMORY + memory, what) + balance_cost(h)
 
 
-def sweep_cost(case, speeds: int, torques: int, mesh: str = "linear", workers: int = 1) -> Estimate:
-    """The cost of a speed x torque sweep of `case` (the LTCA of each torque not included)."""
+def balance_cost(harmonics: int) -> Estimate:
+    """The cost of the harmonic-balance system on the mesh coordinate at H harmonics
+    (`helixdyn.dynamics.mesh_balance`: dense O(H²) memory and O(H³) time up to its dense limit, FFT-iterative
+    beyond)."""
+    from .dynamics.mesh_balance import DENSE_HARMONICS, balance_memory, balance_seconds
+    h = int(harmonics)
+    how = "dense" if h <= DENSE_HARMONICS else "iterative"
+    return Estimate(balance_seconds(h, RATES["flop"]), BASE_MEMORY + balance_memory(h),
+                    f"mesh balance: {2 * h + 1:,} harmonic terms, {how}",
+                    f"fewer --harmonics, or {SHORTER_CYCLE}")
+
+
+def sweep_cost(case, speeds: int, torques: int, mesh: str = "linear", workers: int = 1, cycle_samples=None,
+               mesh_periods: int = 1) -> Estimate:
+    """The cost of a speed x torque sweep of `case` (the LTCA of each torque not included); `cycle_samples` and
+    `mesh_periods` as in `dynamics_cost` (a long excitation cycle: H sparse LUs or one eigendecomposition and a
+    mesh balance of H harmonics per speed)."""
     n = max(system_dofs(case.raw.get("system")), 6)
+    h = response_harmonics(None, cycle_samples)
     per = RATES["hb_point"] * (n / 200.0) * (1.0 if mesh == "linear" else 6.0)
+    if h > 30:  # beyond the rate's own H: the receptances (the cheaper of H LUs and the state-space form), balance
+        per += min(h * 6e-4 * n / 200, 10.0 * (2 * n) ** 3 / 4e9) + balance_cost(h).seconds
     seconds = speeds * torques * per / max(1, min(workers, 2)) ** 0.75
-    memory = speeds * torques * 8.0 * 400 + torques * 8.0 * n**2 * 30
+    samples = max(64 * int(mesh_periods), 2 * h + 2)  # `sweep_point.sample_count`
+    block = 16 * (h + 1) * 16.0 * 30 + 16 * samples * 8.0 * 8  # a block of 16 speeds: receptances, records
+    from .dynamics.mesh_balance import SWEEP_DENSE_HARMONICS
+    balance = 16 * 48.0 * (2 * h + 1) ** 2 if h <= SWEEP_DENSE_HARMONICS else balance_cost(h).memory - BASE_MEMORY
+    memory = speeds * torques * 8.0 * 400 + torques * 8.0 * n**2 * 30 + (block + balance) * max(1, min(workers, 2))
     return Estimate(seconds + RATES["start"] + 2.0 * (workers > 1), BASE_MEMORY * (1 + (workers > 1)) + memory,
-                    f"sweep: {speeds:,} speeds x {torques} torque(s), {n:,} DOF, {mesh} mesh",
-                    "a larger --speed-rpm step or fewer torques")
+                    f"sweep: {speeds:,} speeds x {torques} torque(s), {n:,} DOF, {mesh} mesh, {2 * h + 1:,} "
+                    "harmonic terms",
+                    f"a larger --speed-rpm step or fewer torques; {SHORTER_CYCLE}")
+
+
+def response_harmonics(harmonics, cycle_samples) -> int:
+    """H of the harmonic balance counted by the estimates: `harmonics` when given, else twice the most harmonics
+    an LTCA table of `cycle_samples` positions holds (the response keeps 1 to 4 times the series' H, which
+    reaches the table's limit on a long cycle), at least 30."""
+    if harmonics:
+        return int(harmonics)
+    return max(30, 2 * ((int(cycle_samples or 0) - 1) // 2))
 
 
 def tolerance_cost(pair, model, tolerances, torques: int, samples: int, workers: int = 1, design=None) -> Estimate:

@@ -289,8 +289,8 @@ def _error(d, name, **sel):
 def _estimate(case, ltca, torques, errors, args):
     """The run's `helixdyn.budget.Estimate`: the LTCA of each torque (unless given) and the dynamics."""
     from ..budget import dynamics_cost
-    from .common import ltca_estimate
+    from .common import excitation_cycle, ltca_estimate
+    periods, samples = excitation_cycle(case, torques, errors, ltca)
     est = dynamics_cost(case, torques, solver=args.solver, harmonics=args.harmonics,
-                        steps_per_mesh=args.steps_per_mesh,
-                        mesh_periods=int(ltca.attrs.get("mesh_periods", 2)) if ltca is not None else 2)
+                        steps_per_mesh=args.steps_per_mesh, mesh_periods=periods, cycle_samples=samples)
     return est if ltca is not None else ltca_estimate(case, torques, errors) + est

@@ -106,8 +106,11 @@ def run(args) -> int:
         "errors": (errors, why_errors), "torques": (torque_text(torques), why_torques),
         "speeds": (f"{speeds[0]:g}..{speeds[-1]:g} r/min ({speeds.size} points)", why_speeds)})
     from ..budget import sweep_cost
+    from .common import excitation_cycle
+    periods, samples = excitation_cycle(case, torques, errors)
+    cycle = {"cycle_samples": samples, "mesh_periods": periods}
     workers = args.workers if args.workers is not None else auto_workers(
-        sweep_cost(case, speeds.size, len(torques), args.mesh, 1).seconds)
+        sweep_cost(case, speeds.size, len(torques), args.mesh, 1, **cycle).seconds)
     folder = out_dir(args, case, run_name(errors, args.mesh, args.mesh_stiffness))
     manifest = {"command": "sweep", "case": case.name, "case_source": case.source, "errors": errors,
                 "mesh": args.mesh, "mesh_stiffness": args.mesh_stiffness,
@@ -115,7 +118,8 @@ def run(args) -> int:
                 "torques_Nm": torques, "workers": workers, "scheduler": args.scheduler,
                 "chosen_from_case": chosen, **measured_gears(case, errors)}
     from .common import ltca_estimate
-    estimate = ltca_estimate(case, torques, errors) + sweep_cost(case, speeds.size, len(torques), args.mesh, workers)
+    estimate = ltca_estimate(case, torques, errors) + sweep_cost(case, speeds.size, len(torques), args.mesh, workers,
+                                                                 **cycle)
     with run_output(folder, args, manifest, estimate, chosen) as out:  # checked and locked before the sweep
         import warnings
 
