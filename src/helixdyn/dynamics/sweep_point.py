@@ -190,9 +190,10 @@ def receptances(ctx: TorqueContext, omegas, red: ReducedSystem | None = None):
     for i, om in enumerate(omegas):
         if ctx.state_space and _state_space_speed(ctx, w[i], om, g[i], U[i]):
             continue
-        values = _dynamic_stiffness_values(ctx, w[i], om)  # (H, nnz), every harmonic of the speed at once
         for h in range(H):
-            D.data = values[h]
+            if h % 256 == 0:  # (256, nnz) values at a time: a long cycle's H x nnz would not fit
+                values = _dynamic_stiffness_values(ctx, w[i, h:h + 256], om)
+            D.data = values[h % 256]
             u = _solve(D, V)
             g[i, h + 1] = ctx.V @ u
             U[i, h + 1] = u[ctx.out_dofs]
