@@ -134,7 +134,7 @@ def build_context(op, harmonics=None, samples_per_mesh=SWEEP_SAMPLES_PER_MESH, m
     index = np.round(phase / (s.mesh.period / n_t)).astype(int) % n_t
     if np.max(np.abs(th[index] - phase)) > 1e-9 * s.mesh.period:
         raise InputError("ltca", "the LTCA positions are not on a uniform grid from pinion angle 0")
-    k, e, _ = s.mesh.evaluate(th)
+    k, e, _ = s.mesh.sample(n_t)  # on the uniform grid th, by inverse FFT (a direct sum is O(n_t H))
     ctx = TorqueContext(
         torque=float(s.torque), n=s.n_free, indices=indices, indptr=indptr, k_data=kd, m_data=md, c_data=cd,
         g_data=gd, V=s.V[perm].copy(), mesh_damping=float(s.mesh_damping), order=float(s.mesh.order), harmonics=H,
