@@ -125,3 +125,21 @@ def test_the_counted_memory_bounds_the_balance(monkeypatch, harmonics, periods):
     tracemalloc.stop()
     counted = mesh_balance.balance_memory(harmonics)
     assert peak <= counted <= 3 * peak, (peak, counted)
+
+
+@pytest.mark.parametrize("speed_rpm", [3000.0, 5000.0])
+def test_the_iterative_balance_equals_the_dense_one_on_the_fe_system(monkeypatch, case, ltca_long, speed_rpm):
+    """yuan2018 with its long-term errors (one revolution, 20 mesh periods) on the full gear-shaft-bearing model."""
+    from helixdyn.dynamics.run import operating_point
+    s = operating_point(case, float(ltca_long.torque[0]), ltca_long, speed_rpm=speed_rpm)["system"]
+    dense = solve_harmonic_balance(s, stability=False)
+    H = dense.settings["harmonics"]
+    monkeypatch.setattr(mesh_balance, "DENSE_HARMONICS", 10)
+    fast = solve_harmonic_balance(s, stability=False)
+    d0, d1 = dense.harmonics["mesh_deflection"], fast.harmonics["mesh_deflection"]
+    assert H > 100 and fast.settings["harmonics"] == H
+    assert np.max(np.abs(d1 - d0)) <= 1e-9 * np.max(np.abs(d0[1:]))
+    assert rms(d1) == pytest.approx(rms(d0), rel=1e-9)
+    assert fast.convergence["residual"] <= 10 * mesh_balance.TOLERANCE
+    X0, X1 = dense.harmonics["displacement"], fast.harmonics["displacement"]
+    assert np.max(np.abs(X1 - X0)) <= 1e-9 * np.max(np.abs(X0[1:]))
