@@ -18,6 +18,7 @@ from scipy.sparse.csgraph import reverse_cuthill_mckee
 from ..errors import InputError
 from ..threads import single_blas_thread
 from .harmonic_balance import _aligned, excitation_harmonics  # the single-point solver's pattern and excitation
+from .mesh_balance import SWEEP_DENSE_HARMONICS, solve_balance
 from .reduced import (
     STATE_SPACE_TOLERANCE,
     ModalBasis,
@@ -133,7 +134,7 @@ def build_context(op, harmonics=None, samples_per_mesh=SWEEP_SAMPLES_PER_MESH, m
     index = np.round(phase / (s.mesh.period / n_t)).astype(int) % n_t
     if np.max(np.abs(th[index] - phase)) > 1e-9 * s.mesh.period:
         raise InputError("ltca", "the LTCA positions are not on a uniform grid from pinion angle 0")
-    k, e, _ = s.mesh.evaluate(th)
+    k, e, _ = s.mesh.sample(n_t)  # on the uniform grid th, by inverse FFT (a direct sum is O(n_t H))
     ctx = TorqueContext(
         torque=float(s.torque), n=s.n_free, indices=indices, indptr=indptr, k_data=kd, m_data=md, c_data=cd,
         g_data=gd, V=s.V[perm].copy(), mesh_damping=float(s.mesh_damping), order=float(s.mesh.order), harmonics=H,
@@ -189,9 +190,10 @@ def receptances(ctx: TorqueContext, omegas, red: ReducedSystem | None = None):
     for i, om in enumerate(omegas):
         if ctx.state_space and _state_space_speed(ctx, w[i], om, g[i], U[i]):
             continue
-        values = _dynamic_stiffness_values(ctx, w[i], om)  # (H, nnz), every harmonic of the speed at once
         for h in range(H):
-            D.data = values[h]
+            if h % 256 == 0:  # (256, nnz) values at a time: a long cycle's H x nnz would not fit
+                values = _dynamic_stiffness_values(ctx, w[i, h:h + 256], om)
+            D.data = values[h % 256]
             u = _solve(D, V)
             g[i, h + 1] = ctx.V @ u
             U[i, h + 1] = u[ctx.out_dofs]
@@ -230,8 +232,14 @@ def full_receptance(ctx: TorqueContext, w, omega):
 
 def balance(ctx: TorqueContext, g):
     """DTE harmonics δ_{−H..H} (S, 2H+1) of the (2H+1) harmonic-balance system on the mesh coordinate,
-    δ_n + g_n Σ_m κ_{n−m} δ_m = g_n (k_m e_m)_n + Vᵀ K̄⁺ F δ_{n0}, batched over the speeds; and r_n (S, H+1)."""
+    δ_n + g_n Σ_m κ_{n−m} δ_m = g_n (k_m e_m)_n + Vᵀ K̄⁺ F δ_{n0}, batched over the speeds; and r_n (S, H+1).
+    Beyond `SWEEP_DENSE_HARMONICS` (the batch of dense matrices, S (2H+1)² complex, would not fit) one speed at a
+    time by `mesh_balance.solve_balance`."""
     H = ctx.harmonics
+    if H > SWEEP_DENSE_HARMONICS:  # one speed at a time (dense or iterative by H alone: the same answer per block)
+        solved = [solve_balance(gi, ctx.kappa, ctx.ke[H:], ctx.static_delta) for gi in g]
+        delta = np.array([np.concatenate([np.conj(d[:0:-1]), d]) for d, _, _ in solved])
+        return delta, np.array([r for _, r, _ in solved])
     nn = np.arange(-H, H + 1)
     g2 = np.concatenate([np.conj(g[:, :0:-1]), g], axis=1)
     T = ctx.kappa[(nn[:, None] - nn[None, :]) + 2 * H]
