@@ -142,9 +142,9 @@ def figures() -> None:
     matplotlib.use("Agg")
 
     from helixdyn.case import load_case
+    from helixdyn.figures.measurement import plot_conventions
+    from helixdyn.figures.style import style
     from helixdyn.measurement import example_measurement, inspect_measurement, read_measurement
-    from helixdyn.measurement.figures import plot_conventions
-    from helixdyn.plots import style
     out = DOCS / "figures"
     out.mkdir(exist_ok=True)
     with style():

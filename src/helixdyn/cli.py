@@ -87,11 +87,11 @@ def main(argv=None) -> int:
 
 
 def _figure_style(args):
-    """The one figure style (`helixdyn.plots.STYLE`) while a command that draws figures runs."""
+    """The one figure style (`helixdyn.figures.style.STYLE`) while a command that draws figures runs."""
     drawing = ("ltca", "modes", "dynamics", "sweep", "design", "study")
     if args.command not in drawing or getattr(args, "no_figures", False):
         return contextlib.nullcontext()
-    from .plots import style
+    from .figures.style import style
     return style()
 
 

@@ -9,8 +9,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import pytest  # noqa: E402
 
-from helixdyn.dynamics.figures import acceleration_figure, dte_figure, figures  # noqa: E402
 from helixdyn.dynamics.run import run_dynamics  # noqa: E402
+from helixdyn.figures.dynamics import acceleration_figure, dte_figure, figures  # noqa: E402
 
 
 @pytest.fixture(scope="module")

@@ -25,7 +25,7 @@ def test_the_figures_exist_and_the_conventions_draw(case):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from helixdyn.measurement.figures import plot_conventions
+    from helixdyn.figures.measurement import plot_conventions
     text = (DOCS / "measurement.md").read_text(encoding="utf-8")
     for name in ("measurement-conventions.png", "measurement-inspection.png"):
         assert f"figures/{name}" in text and (DOCS / "figures" / name).stat().st_size > 20_000

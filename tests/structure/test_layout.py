@@ -21,7 +21,7 @@ def test_import_is_light_and_sets_no_backend():
 
 
 def test_plotting_keeps_the_users_backend():
-    code = ("import matplotlib; matplotlib.use('svg'); import helixdyn, helixdyn.plots as p; "
+    code = ("import matplotlib; matplotlib.use('svg'); import helixdyn, helixdyn.figures.ltca as p; "
             "ds = helixdyn.run_ltca(helixdyn.load_case('yuan2018'), torques=[500], positions_per_mesh=4, "
             "points_per_line=8); p.plot_curves(ds, 'lste'); print(matplotlib.get_backend())")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout

@@ -27,10 +27,10 @@ LAYERS = {
     "case": 5, "case_deviations": 5, "run_defaults": 5, "cases": 5,
     "pipeline": 6, "dynamics": 7, "tolerance": 8, "design": 9,
     # 10-13 estimates, figures, the report and the command line
-    "budget": 10, "ltca_file": 10, "case_doc": 10, "plots": 10, "figures": 10, "report": 11, "commands": 12, "cli": 13,
+    "budget": 10, "ltca_file": 10, "case_doc": 10, "figures": 10, "report": 11, "commands": 12, "cli": 13,
 }
 #: where a result's ``.plot()`` may hand off to (lazily, inside a method named ``plot``)
-FIGURE_MODULES = ("helixdyn.plots", "helixdyn.figures")
+FIGURE_MODULES = ("helixdyn.figures",)
 
 #: import edges (importer, imported) still allowed to close a cycle or to go up a layer: reason and issue
 ALLOWED_IMPORTS = {

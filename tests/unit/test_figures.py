@@ -7,7 +7,9 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
-from helixdyn import load_case, plots, run_ltca  # noqa: E402
+from helixdyn import load_case, run_ltca  # noqa: E402
+from helixdyn.figures import ltca as plots  # noqa: E402
+from helixdyn.figures.system import plot_mode_shapes  # noqa: E402
 from helixdyn.pipeline import system_model  # noqa: E402
 
 
@@ -50,7 +52,7 @@ def test_contact_pattern_panels_share_one_colour_scale(ds):
 def test_mode_shapes_have_labels_and_title():
     res = __import__("helixdyn.system", fromlist=["solve_modes"]).solve_modes(
         system_model(load_case("textbook_spur_rotor")), 4)
-    fig = plots.plot_mode_shapes(res)
+    fig = plot_mode_shapes(res)
     assert fig._suptitle is not None and "Mode shapes" in fig._suptitle.get_text()
     assert all(a.get_ylabel() for a in np.asarray(fig.axes).reshape(-1, 2)[:, 0])
     plt.close(fig)

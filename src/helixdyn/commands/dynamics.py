@@ -229,7 +229,7 @@ def _write_results(out, ds, args) -> list:
     out.write_dataset(ds, "dynamics.nc")
     names = []
     if not args.no_figures:
-        from ..dynamics.figures import figures
+        from ..figures.dynamics import figures
         names = write_figures(out, figures(ds))
     from ..dynamics.summary import summary_rows
     out.write_text("summary.csv", csv_text(summary_rows(ds)))

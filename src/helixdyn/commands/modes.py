@@ -74,7 +74,7 @@ def run(args) -> int:
         ds = res.to_dataset()
         ds.attrs["case"] = case.name
         ds.attrs["mesh_stiffness_source"] = k_source.detail
-        figures.submit(out, "modes.png", "plot_mode_shapes", res)
+        figures.submit(out, "modes.png", "system.plot_mode_shapes", res)
         out.write_dataset(ds, "modes.nc")
         figures.wait()
     print(f"results written to {folder}/ (modes.nc{'' if args.no_figures else ', modes.png'})")

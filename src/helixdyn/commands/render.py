@@ -1,12 +1,12 @@
 """Figures of a command rendered in worker processes, so that matplotlib's import and the drawing overlap the
 computation and use both cores.
 
-``FigureJobs()`` forks its worker at once (before the computation): it imports matplotlib and `helixdyn.plots`
-while the main process computes, then draws the figures while the main process writes the dataset.
-``submit(out, name, plot, *args)`` draws ``helixdyn.plots.<plot>(*args)`` into the file `name` of an
-`OutputFolder`'s staging folder; ``wait()`` returns
-when every figure is written (and re-raises a worker's error). Without ``fork`` (Windows, macOS' default) or
-on one core the figures are drawn in the main process, one after another.
+``FigureJobs()`` forks its worker at once (before the computation): it imports matplotlib and the LTCA and
+system figures (`helixdyn.figures`) while the main process computes, then draws the figures while the main
+process writes the dataset. ``submit(out, name, "module.function", *args)`` draws
+``helixdyn.figures.<module>.<function>(*args)`` into the file `name` of an `OutputFolder`'s staging folder;
+``wait()`` returns when every figure is written (and re-raises a worker's error). Without ``fork`` (Windows,
+macOS' default) or on one core the figures are drawn in the main process, one after another.
 """
 from __future__ import annotations
 
@@ -28,15 +28,16 @@ def _warm() -> None:
     import matplotlib.pyplot  # noqa: F401  (the expensive imports, done while the main process computes)
     import xarray  # noqa: F401  (the datasets arrive pickled)
 
-    from .. import plots  # noqa: F401
+    from ..figures import ltca, system  # noqa: F401
 
 
 def _render(plot: str, args: tuple, kwargs: dict, path: str, dpi: int) -> str:
+    import importlib
+
     import matplotlib.pyplot as plt
 
-    from .. import plots
-
-    fig = getattr(plots, plot)(*args, **kwargs)
+    module, function = plot.split(".")
+    fig = getattr(importlib.import_module(f"helixdyn.figures.{module}"), function)(*args, **kwargs)
     try:
         fig.savefig(path, dpi=dpi)
     finally:
@@ -79,7 +80,8 @@ class FigureJobs:
                 self._pool.submit(os.getpid)
 
     def submit(self, out, name: str, plot: str, *args, **kwargs) -> None:
-        """Draw ``helixdyn.plots.<plot>(*args, **kwargs)`` into the file `name` of the OutputFolder `out`."""
+        """Draw ``helixdyn.figures.<module>.<function>(*args, **kwargs)`` (`plot` = "module.function") into the
+        file `name` of the OutputFolder `out`."""
         if not self.enabled:
             return
         path = str(out.path(name))

@@ -142,7 +142,7 @@ def run(args) -> int:
         out.write_dataset(ds, "sweep.nc")
         names = []
         if not args.no_figures:
-            from ..dynamics.sweep_figures import figures
+            from ..figures.sweep import figures
             names = write_figures(out, figures(ds))
         if rows:
             out.write_text("peaks.csv", csv_text(rows))

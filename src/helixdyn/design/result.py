@@ -186,10 +186,10 @@ class DesignResult:
         design loads), ``tradeoff`` (objective against each limited quantity, the Pareto front), ``sensitivity``
         (objective at ± a step of each variable), ``contact`` (the best design's contact patterns) or ``robust``
         (robust mode: both optima on the fresh draws)."""
-        from . import figures
+        from ..figures import design as figures
         choose("kind", kind, FIGURES, "figure")
         if kind == "contact":
-            from ..plots import plot_contact_pattern
+            from ..figures.ltca import plot_contact_pattern
             return plot_contact_pattern(self.contact_patterns())
         return getattr(figures, f"plot_{kind}")(self)
 

@@ -99,8 +99,8 @@ class Inspection:
 
     def plot(self, flank: str | None = None):
         """The traces with their evaluation ranges and the pitch, as a measuring machine's chart
-        (`helixdyn.measurement.figures.plot_inspection`)."""
-        from .figures import plot_inspection
+        (`helixdyn.figures.measurement.plot_inspection`)."""
+        from ..figures.measurement import plot_inspection
         return plot_inspection(self, flank)
 
 

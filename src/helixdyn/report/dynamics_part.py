@@ -70,7 +70,7 @@ def line_rows(ds) -> list[dict]:
 
 def _response_figures(section, ds, guard, paper: bool) -> None:
     """DTE at each torque, then the acceleration at each (the paper's order: Figs 14, 15, then 16, 17)."""
-    from ..dynamics.figures import acceleration_figure, dte_figure
+    from ..figures.dynamics import acceleration_figure, dte_figure
     bearing = ds.attrs["reference_bearing"]
     for which, (kind, make) in enumerate((("dte", dte_figure), ("acc", acceleration_figure))):
         for t in map(float, ds.torque.values):
@@ -89,7 +89,7 @@ def _response_figures(section, ds, guard, paper: bool) -> None:
 
 
 def _sweep_map(section, sw, paper: bool) -> None:
-    from ..dynamics.sweep_figures import rms_dte_figure
+    from ..figures.sweep import rms_dte_figure
     fig = rms_dte_figure(sw)
     ax = fig.axes[0]
     if paper:

@@ -167,8 +167,8 @@ def case_section(doc: Document, study) -> Section:
         fig_no = " (paper Fig. 4)" if _paper(case) and name == "short" else ""
 
         def sep(sec, ds=ds, name=name, fig_no=fig_no):
-            from .. import plots
-            fig = plots.plot_separation(ds)
+            from ..figures.ltca import plot_separation
+            fig = plot_separation(ds)
             fig.axes[0].set_title(f"Initial separation ε on the plane of action, errors: {name}{fig_no}")
             sec.figure(f"fig-separation-{name}", fig, f"Initial separation (errors + modifications) on the plane of "
                        f"action over the first mesh period, error set {name}{fig_no}.")
@@ -181,7 +181,7 @@ def case_section(doc: Document, study) -> Section:
         model = system["model"]
 
         def sketch(sec):
-            from .figures import layout_sketch
+            from ..figures.system import layout_sketch
             sec.figure("fig-layout", layout_sketch(model, case.pair, f"System layout of {case.name}, drawn from "
                        f"the system model ({model.n_dof} DOF)" + (" — cf. paper Fig. 3" if _paper(case) else "")),
                        "Shafts (outer diameter to scale), bearings (blue), gears (tip diameter × face width), "
@@ -254,8 +254,8 @@ def iso_section(doc: Document, study) -> Section:
 # ---- 3. LTCA -------------------------------------------------------------------------------------------------
 def ltca_section(doc: Document, study) -> Section:
     """Section 3: per error set the per-torque table, k_m / LSTE / LCME curves, contact patterns."""
-    from .. import plots
     from ..contact.ltca import summarize
+    from ..figures import ltca as plots
     s = doc.section("ltca", _TITLES["ltca"])
     case = study.case
     shown = [n for n in study.ltca_sets if n in study.options.error_sets] or list(study.ltca_sets)
@@ -332,11 +332,11 @@ _TITLES = {"case": "1. The case", "iso": "2. ISO 1328 tolerances, ISO 6336 stiff
 
 
 def build_document(study) -> Document:
-    """The whole report of a `Study` as a `Document` (figures drawn in `helixdyn.plots.STYLE`)."""
+    """The whole report of a `Study` as a `Document` (figures drawn in `helixdyn.figures.style.STYLE`)."""
     import datetime
     import time
 
-    from .. import plots
+    from ..figures.style import style
     t0 = time.perf_counter()
     doc = Document(f"helixdyn study — {study.case.name}",
                    f"{study.case.title} · generated "
@@ -345,7 +345,7 @@ def build_document(study) -> Document:
     builders = {"case": case_section, "iso": iso_section, "ltca": ltca_section, "system": system_section,
                 "dynamics": dynamics_section,
                 "provenance": lambda d, st: provenance_section(d, st, time.perf_counter() - t0)}
-    with plots.style():
+    with style():
         for ident in SECTIONS:
             n = len(doc.sections)
             try:

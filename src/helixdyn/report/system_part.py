@@ -68,12 +68,11 @@ def _modes(section, modes) -> None:
 
 
 def _mode_shapes(section, modes) -> None:
-    from .. import plots
-    from .figures import MAJOR_SHARE
+    from ..figures.system import MAJOR_SHARE, plot_mode_shapes
     order = np.argsort(-modes.mesh_energy)
     chosen = sorted(int(i) for i in order[:3] if modes.mesh_energy[i] >= MAJOR_SHARE) or \
         sorted(modes.mesh_modes().tolist())[:3]
-    fig = plots.plot_mode_shapes(modes, chosen)
+    fig = plot_mode_shapes(modes, chosen)
     fig.suptitle("Mode shapes of the mesh modes along the shafts (normalised; dotted: gear nodes)", fontsize=10)
     for ax in fig.axes:
         if ax.get_subplotspec().is_first_col():
@@ -106,7 +105,7 @@ def crossing_rows(data, z1: int, speeds) -> list[dict]:
 
 def _interference(section, study, data) -> None:
     from ..dynamics import resonance as rz
-    from .figures import interference_diagram
+    from ..figures.system import interference_diagram
     z1 = study.case.pair.pinion.teeth
     lo, hi = study.options.sweep_speeds[:2]
     fig = interference_diagram(data["frequencies"], data["shares"], data["torques"], z1, (lo, hi),

@@ -175,8 +175,8 @@ class ModalResult:
                        "dominant_mesh_mode_energy": list(self.mesh_search["mesh_energy"])})})
 
     def plot(self, modes=None):
-        """Mode shapes along the shafts (`helixdyn.plots.plot_mode_shapes`); returns the matplotlib Figure."""
-        from ..plots import plot_mode_shapes
+        """Mode shapes along the shafts (`helixdyn.figures.system.plot_mode_shapes`); returns the matplotlib Figure."""
+        from ..figures.system import plot_mode_shapes
         return plot_mode_shapes(self, modes)
 
 

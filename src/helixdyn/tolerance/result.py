@@ -246,7 +246,7 @@ class ToleranceStudy:
         """Distribution of `output` at a torque (default: the first) and speed (dynamic outputs) with the
         error-free value and the 5/50/95 % quantiles, and the drawn values' variance shares; returns the
         figure."""
-        from ..plots import plot_tolerance_study
+        from ..figures.tolerance import plot_tolerance_study
         return plot_tolerance_study(self, output, torque, speed)
 
 

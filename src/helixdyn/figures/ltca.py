@@ -1,35 +1,13 @@
-"""Figures: LTCA results in the layout of the paper (Figs. 5–7 and 11–13), the contact pattern, and the mode
-shapes of the system model.
+"""Figures of the LTCA: results in the layout of the paper (Figs. 5–7 and 11–13), the contact pattern, the face
+load and the separation.
 
-Every function takes a result (the LTCA `xarray.Dataset`, a `ModalResult`) and returns a matplotlib Figure.
+Every function takes the LTCA `xarray.Dataset` and returns a matplotlib Figure.
 matplotlib is imported on first use with whatever backend the user has; the command line chooses a
 non-interactive one for itself.
 """
 from __future__ import annotations
 
 import numpy as np
-
-#: The one figure style of helixdyn (commands and the ``helixdyn study`` report): matplotlib rcParams, applied
-#: with `use_style` (the command line does it for the commands that draw figures).
-STYLE = {
-    "figure.dpi": 110, "savefig.dpi": 130, "figure.facecolor": "white", "savefig.facecolor": "white",
-    "font.size": 9.5, "axes.titlesize": 10, "axes.labelsize": 9.5, "legend.fontsize": 8, "legend.title_fontsize": 8,
-    "xtick.labelsize": 8.5, "ytick.labelsize": 8.5, "figure.titlesize": 10.5,
-    "grid.alpha": 0.3, "grid.linewidth": 0.6, "axes.spines.top": False, "axes.spines.right": False,
-    "lines.linewidth": 1.3, "legend.framealpha": 0.85, "image.cmap": "viridis",
-}
-
-
-def use_style() -> None:
-    """Apply `STYLE` to matplotlib's rcParams (for programs; the library functions do not change rcParams)."""
-    import matplotlib
-    matplotlib.rcParams.update(STYLE)
-
-
-def style():
-    """Context manager drawing with `STYLE` and restoring the caller's rcParams afterwards."""
-    import matplotlib
-    return matplotlib.rc_context(STYLE)
 
 
 def _plt():
@@ -265,118 +243,4 @@ def plot_separation(ds):
     ax.set_ylabel("path of contact [mm]")
     ax.set_title(f"Initial separation on the plane of action (one mesh period), errors: {ds.attrs.get('error_set')}",
                  fontsize=10)
-    return fig
-
-
-def plot_mode_shapes(result, modes=None):
-    """Mode shapes along the shafts: lateral x, y, axial z and torsional θz·r_b, one row per mode.
-
-    Parameters
-    ----------
-    result : ModalResult
-        A modal solution (`solve_modes`).
-    modes : sequence of int, optional
-        Mode indices (0-based); default: the mesh-energy modes and the lowest ones, at most four.
-
-    Returns
-    -------
-    matplotlib.figure.Figure
-    """
-    plt = _plt()
-    m = result.model
-    if modes is None:
-        modes = sorted(set(result.mesh_modes()[:2].tolist()) | set(range(min(2, len(result.frequencies)))))[:4]
-    fig, axes = plt.subplots(len(modes), len(m.shafts), figsize=(5 * len(m.shafts), 2.2 * len(modes)),
-                             squeeze=False, sharex="col")
-    kinds = result.kinds
-    for r, k in enumerate(modes):
-        phi = result.shapes[:, k]
-        scale = np.max(np.abs(phi)) or 1.0
-        for c, s in enumerate(m.shafts):
-            a = axes[r, c]
-            z = np.array([m.nodes[i].position[2] for i in s.node_indices]) * 1e3
-            d = phi[(6 * s.node_indices[:, None] + np.arange(6))] / scale
-            radius = s.elements.outer_diameter.max() / 2
-            if m.mesh is not None:  # torsion as the displacement at the gear's base circle
-                radius = (m.mesh.pinion_base_radius if m.node(m.mesh.pinion_node).shaft == s.name
-                          else m.mesh.wheel_base_radius)
-            a.plot(z, d[:, 0], label="x")
-            a.plot(z, d[:, 1], label="y")
-            a.plot(z, d[:, 2], label="z")
-            a.plot(z, d[:, 5] * radius, label="θz·r_b")
-            gears = (m.mesh.pinion_node, m.mesh.wheel_node) if m.mesh is not None else ()
-            for name in gears:
-                if m.node(name).shaft == s.name:
-                    a.axvline(m.node(name).position[2] * 1e3, color="k", lw=0.5, ls=":")
-            a.set_title(f"mode {k + 1}: {result.frequencies[k]:.1f} Hz, {kinds[k]}, "
-                        f"mesh SE {result.mesh_energy[k]:.2f} — {s.name}", fontsize=8)
-            a.grid(alpha=0.3)
-    axes[0, 0].legend(fontsize=7, ncol=4)
-    for a in axes[-1]:
-        a.set_xlabel("z [mm]")
-    for a in axes[:, 0]:
-        a.set_ylabel("displacement\n(max = 1)", fontsize=8)
-    fig.suptitle("Mode shapes along the shafts: translations x, y, z and torsion θz·r_b (each mode scaled to max 1)",
-                 fontsize=10)
-    fig.tight_layout()
-    return fig
-
-
-#: display units of the tolerance study's outputs: SI unit -> (factor, label)
-_DISPLAY = {"m": (1e6, "µm"), "N/m": (1e-6, "N/µm")}
-
-
-def plot_tolerance_study(study, output: str = "lste_peak_to_peak", torque=None, speed=None):
-    """A tolerance study's `output` at one torque (and speed, for a dynamic output): histogram of the samples
-    with the error-free value and the 5/50/95 % quantiles, and the first-order variance share of each drawn
-    value.
-
-    Parameters
-    ----------
-    study : helixdyn.tolerance.result.ToleranceStudy
-        The result.
-    output : str
-        One of its outputs (``study.outputs``).
-    torque : float, optional
-        Torque [N m] (default: the first).
-    speed : float, optional
-        Pinion speed [r/min] of a dynamic output (default: the first).
-
-    Returns
-    -------
-    matplotlib.figure.Figure
-    """
-    plt = _plt()
-    ds = study.dataset
-    values, free, target = study.values(output, torque, speed)
-    t = float(ds.torque.values[0] if torque is None else torque)
-    units = ds[output].attrs["units"]
-    factor, label = _DISPLAY.get(units, (1.0, units))
-    x = values * factor
-    ref = free * factor
-    fig, (ax, bx) = plt.subplots(1, 2, figsize=(10.0, 3.8), gridspec_kw={"width_ratios": [1.3, 1.0]})
-    ax.hist(x, bins=max(5, min(40, x.size // 4)), color="#4c72b0", alpha=0.85)
-    ax.axvline(ref, color="black", ls="--", lw=1.2, label=f"error-free {ref:.3g}")
-    for q, ls in ((0.05, ":"), (0.5, "-"), (0.95, ":")):
-        v = float(np.quantile(x, q))
-        ax.axvline(v, color="#c44e52", ls=ls, lw=1.0, label=f"{100 * q:g} % {v:.3g}")
-    ax.set_xlabel(f"{ds[output].attrs['long_name']} [{label}]", fontsize=8)
-    ax.set_ylabel("samples")
-    ax.legend(fontsize=7)
-    try:
-        share = study.sensitivity().sel(output=target, torque=t)
-        order = np.argsort(share.values)
-        names = [study.feature_label(str(share.input.values[i])) for i in order]
-        bx.barh(names, share.values[order], color="#55a868")
-        bx.set_xlim(0, 1)
-        bx.set_xlabel("share of the variance explained alone (first order)", fontsize=8)
-        bx.tick_params(axis="y", labelsize=7)
-    except Exception as exc:  # noqa: BLE001 - too few samples: say so in the panel
-        bx.text(0.5, 0.5, str(exc), ha="center", va="center", wrap=True, fontsize=8)
-        bx.set_axis_off()
-    a = ds.attrs
-    at = "" if target == output else f", {target.split(' at ', 1)[1].replace('rpm', 'r/min')}"
-    fig.suptitle(f"Tolerance study, {a.get('case', '')}: {a['samples']} samples ({a['distribution']}, grades "
-                 f"{a['pinion_grade']}/{a['wheel_grade']}), {t:g} N·m{at}", fontsize=10)
-    fig.tight_layout()
     return fig

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .metrics import QUANTITIES, pareto_front
+from ..design.metrics import QUANTITIES, pareto_front
 
 
 def _plt():

@@ -1,9 +1,9 @@
-"""Figures of the ``helixdyn study`` report that no command draws: the system layout sketch drawn from the
-`SystemModel` and the interference (Campbell-type) diagram from per-torque modal tables (so that it exists even
-when the sweep does not; the Fig. 8 map itself is `dynamics.sweep_figures.rms_dte_figure`).
+"""Figures of the system model: the layout sketch drawn from the `SystemModel`, the interference (Campbell-type)
+diagram from per-torque modal tables (so that it exists even when the sweep does not; the Fig. 8 map itself is
+`figures.sweep.rms_dte_figure`) and the mode shapes along the shafts (`ModalResult.plot()`).
 
-They take results (a `SystemModel`, a sweep Dataset, arrays) and return matplotlib Figures, drawn in
-`helixdyn.plots.STYLE` by the caller.
+They take results (a `SystemModel`, a `ModalResult`, arrays) and return matplotlib Figures, drawn in
+`figures.style.STYLE` by the caller.
 """
 from __future__ import annotations
 
@@ -250,3 +250,60 @@ def _torque_cmap():
     from matplotlib.colors import ListedColormap
     plt = _plt()
     return ListedColormap(plt.get_cmap("viridis")(np.linspace(0.0, 0.85, 256)), name="viridis_dark")
+
+
+def plot_mode_shapes(result, modes=None):
+    """Mode shapes along the shafts: lateral x, y, axial z and torsional θz·r_b, one row per mode.
+
+    Parameters
+    ----------
+    result : ModalResult
+        A modal solution (`solve_modes`).
+    modes : sequence of int, optional
+        Mode indices (0-based); default: the mesh-energy modes and the lowest ones, at most four.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    plt = _plt()
+    m = result.model
+    if modes is None:
+        modes = sorted(set(result.mesh_modes()[:2].tolist()) | set(range(min(2, len(result.frequencies)))))[:4]
+    fig, axes = plt.subplots(len(modes), len(m.shafts), figsize=(5 * len(m.shafts), 2.2 * len(modes)),
+                             squeeze=False, sharex="col")
+    kinds = result.kinds
+    for r, k in enumerate(modes):
+        phi = result.shapes[:, k]
+        scale = np.max(np.abs(phi)) or 1.0
+        for c, s in enumerate(m.shafts):
+            a = axes[r, c]
+            z = np.array([m.nodes[i].position[2] for i in s.node_indices]) * 1e3
+            d = phi[(6 * s.node_indices[:, None] + np.arange(6))] / scale
+            radius = s.elements.outer_diameter.max() / 2
+            if m.mesh is not None:  # torsion as the displacement at the gear's base circle
+                radius = (m.mesh.pinion_base_radius if m.node(m.mesh.pinion_node).shaft == s.name
+                          else m.mesh.wheel_base_radius)
+            a.plot(z, d[:, 0], label="x")
+            a.plot(z, d[:, 1], label="y")
+            a.plot(z, d[:, 2], label="z")
+            a.plot(z, d[:, 5] * radius, label="θz·r_b")
+            gears = (m.mesh.pinion_node, m.mesh.wheel_node) if m.mesh is not None else ()
+            for name in gears:
+                if m.node(name).shaft == s.name:
+                    a.axvline(m.node(name).position[2] * 1e3, color="k", lw=0.5, ls=":")
+            a.set_title(f"mode {k + 1}: {result.frequencies[k]:.1f} Hz, {kinds[k]}, "
+                        f"mesh SE {result.mesh_energy[k]:.2f} — {s.name}", fontsize=8)
+            a.grid(alpha=0.3)
+    axes[0, 0].legend(fontsize=7, ncol=4)
+    for a in axes[-1]:
+        a.set_xlabel("z [mm]")
+    for a in axes[:, 0]:
+        a.set_ylabel("displacement\n(max = 1)", fontsize=8)
+    fig.suptitle("Mode shapes along the shafts: translations x, y, z and torsion θz·r_b (each mode scaled to max 1)",
+                 fontsize=10)
+    fig.tight_layout()
+    return fig
+
+
+#: display units of the tolerance study's outputs: SI unit -> (factor, label)
