@@ -23,7 +23,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "deflecti
 from deflection_cases import OVERHUNG, coupled_case  # noqa: E402
 
 import helixdyn  # noqa: E402
-from helixdyn.contact.ltca import run_ltca  # noqa: E402
+from helixdyn.pipeline import run_ltca  # noqa: E402
 
 
 def cases():

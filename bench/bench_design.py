@@ -25,9 +25,9 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "src"))
 
 from helixdyn.case import load_case  # noqa: E402
-from helixdyn.contact.ltca import run_ltca  # noqa: E402
 from helixdyn.design.case_table import design_problem  # noqa: E402
 from helixdyn.design.evaluation import Evaluator  # noqa: E402
+from helixdyn.pipeline import run_ltca  # noqa: E402
 
 DESIGN = """
 [design]

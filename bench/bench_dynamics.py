@@ -38,10 +38,10 @@ def main(argv=None):
     import scipy.sparse.linalg as spla
 
     from helixdyn.case import load_case
-    from helixdyn.contact.ltca import run_ltca
     from helixdyn.dynamics.floquet import stability_summary
     from helixdyn.dynamics.harmonic_balance import solve_harmonic_balance
     from helixdyn.dynamics.newmark import integrate_newmark, integrate_newmark_direct
+    from helixdyn.pipeline import run_ltca
     from helixdyn.threads import single_blas_thread
 
     load0 = os.getloadavg()

@@ -42,7 +42,7 @@ def build(resolution: str, cache_dir: str) -> dict:
 
 def ltca(compliance: str, resolution: str, cache_dir: str, torques, repeat: int = 3):
     from helixdyn.case import load_case
-    from helixdyn.contact.ltca import run_ltca
+    from helixdyn.pipeline import run_ltca
     os.environ["HELIXDYN_CACHE"] = cache_dir
     case = load_case("yuan2018")
     kw = {"compliance": compliance}

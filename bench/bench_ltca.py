@@ -41,10 +41,11 @@ from helixdyn.case import load_case  # noqa: E402
 from helixdyn.contact import solver as solver_module  # noqa: E402
 from helixdyn.contact.compliance import make_compliance  # noqa: E402
 from helixdyn.contact.grid import contact_grid  # noqa: E402
-from helixdyn.contact.ltca import describe_estimate, estimate_ltca, mesh_force, run_ltca  # noqa: E402
+from helixdyn.contact.ltca import describe_estimate, estimate_ltca, mesh_force  # noqa: E402
 from helixdyn.contact.positions import PositionBuilder, ltca_workers  # noqa: E402
 from helixdyn.contact.solver import rigid_guess, solve_contact  # noqa: E402
 from helixdyn.gear.deviations import separation  # noqa: E402
+from helixdyn.pipeline import run_ltca  # noqa: E402
 from helixdyn.threads import single_blas_thread  # noqa: E402
 
 HUNTING = ROOT / "tests" / "data" / "hunting_23_57.toml"

@@ -28,9 +28,9 @@ def _cpu() -> float:
 
 def main() -> None:
     from helixdyn.case import load_case
-    from helixdyn.contact.ltca import run_ltca
     from helixdyn.dynamics.run import operating_point
     from helixdyn.dynamics.sweep_point import build_context, solve_speeds
+    from helixdyn.pipeline import run_ltca
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--speeds", type=int, default=24)
     parser.add_argument("--repeat", type=int, default=3)

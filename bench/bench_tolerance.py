@@ -20,7 +20,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "src"))
 
 from helixdyn.case import load_case  # noqa: E402
-from helixdyn.contact.ltca import run_ltca  # noqa: E402
+from helixdyn.pipeline import run_ltca  # noqa: E402
 from helixdyn.tolerance import ToleranceModel, run_tolerance_study, sample_error_sets  # noqa: E402
 from helixdyn.tolerance.study import study_cycle  # noqa: E402
 

@@ -17,7 +17,7 @@ import numpy as np
 
 import helixdyn
 from helixdyn import pipeline
-from helixdyn.contact.ltca import run_ltca
+from helixdyn.pipeline import run_ltca
 from helixdyn.system import solve_modes
 
 TORQUES = (100.0, 300.0, 500.0, 1000.0, 1500.0, 2000.0, 2500.0)

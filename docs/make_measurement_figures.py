@@ -59,7 +59,7 @@ def comparison_table(ltca=None) -> str:
     import numpy as np
 
     from helixdyn.case import load_case
-    from helixdyn.contact.ltca import run_ltca
+    from helixdyn.pipeline import run_ltca
     case = load_case("yuan2018_measured")
     ltca = ltca or {n: run_ltca(case, torques=TORQUES, errors=n) for n in ("measured", "shapes")}
     a, b = ltca["measured"], ltca["shapes"]
@@ -88,10 +88,10 @@ def roundtrip_table() -> str:
 
     from helixdyn.case import load_case
     from helixdyn.contact.grid import contact_grid, positions
-    from helixdyn.contact.ltca import run_ltca
     from helixdyn.contact.model import LtcaModel
     from helixdyn.gear.deviations import separation
     from helixdyn.measurement import measured_error_set, write_error_set
+    from helixdyn.pipeline import run_ltca
     from helixdyn.tolerance import ToleranceModel
     from helixdyn.tolerance.sampling import sample_error_sets
     case = load_case("yuan2018")

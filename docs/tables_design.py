@@ -153,10 +153,11 @@ def _example():
     import tomllib
 
     from helixdyn.case import parse_case
-    from helixdyn.contact.ltca import face_load_factor, run_ltca
+    from helixdyn.contact.ltca import face_load_factor
     from helixdyn.design import run_design
     from helixdyn.design.case_table import design_problem
     from helixdyn.dynamics.sweep import run_sweep, speed_grid
+    from helixdyn.pipeline import run_ltca
     case = _case()
     result = run_design(design_problem(case))
     best = parse_case(tomllib.loads(result.case_text(case)), "best")

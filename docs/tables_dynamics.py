@@ -141,8 +141,8 @@ def h_convergence():
 def _paper_runs():
     """The long-term set at 5000 r/min on the paper-findings test's coarse LTCA (16 positions, 20 points) and on
     the case's (32, 40)."""
-    from helixdyn.contact.ltca import run_ltca
     from helixdyn.dynamics.run import run_dynamics
+    from helixdyn.pipeline import run_ltca
     coarse = run_ltca(_case(), torques=(100, 200, 300, 400, 500, 600, 2500), errors="long", positions_per_mesh=16,
                       points_per_line=20)
     with warnings.catch_warnings():

@@ -19,8 +19,8 @@ import pytest
 
 from helixdyn.case import load_case
 from helixdyn.cli import main
-from helixdyn.contact.ltca import run_ltca
 from helixdyn.dynamics.run import operating_point
+from helixdyn.pipeline import run_ltca
 from helixdyn.tolerance import ToleranceModel
 
 #: the user's cache folder (helixdyn's default), watched over the session

@@ -23,7 +23,7 @@ from .lazy import lazy_exports  # noqa: E402 (after the version and docs above)
 #: public name -> module that defines it (imported on first use)
 _EXPORTS = {
     "load_case": "case", "builtin_cases": "case",
-    "run_ltca": "contact.ltca", "LtcaModel": "contact.model",
+    "run_ltca": "pipeline", "LtcaModel": "contact.model",
     "Gear": "gear.geometry", "GearPair": "gear.geometry", "Material": "gear.geometry",
     "ErrorSet": "gear.deviations", "GearErrors": "gear.deviations", "Component": "gear.deviations",
     "Misalignment": "gear.deviations",

@@ -47,6 +47,67 @@ class MeshStiffness:
     excitation: object = None
 
 
+def run_ltca(pair, errors=None, torques=None, model=None, *, progress=None,
+             check: bool = True, system_deflection: bool | None = None, **settings):
+    """Loaded tooth contact analysis of a gear pair with an error set at several torques.
+
+    With a `Case` whose ``[ltca].system_deflection`` is on (the default with a ``[system]`` table), the
+    misalignment the shafts, bearings and gear bodies of the system take under each torque is added to the
+    flanks' separation and iterated with the load distribution to consistency
+    (`helixdyn.deflection.coupled_ltca.run_coupled_ltca`, docs/deflection.md).
+
+    Parameters
+    ----------
+    pair : GearPair or Case
+        The gear pair. A `Case` supplies its defaults: error-set names, the torques of the set or of
+        ``[ltca].torques_Nm``, its `LtcaModel` (and its name and citation go into the attributes).
+    errors : ErrorSet or str, optional
+        The deviations (default: none). A name needs a `Case`.
+    torques : sequence of float
+        Output torques on the driven wheel [N m], each > 0. Default (with a `Case` only): the case's.
+    model : LtcaModel, optional
+        Compliance, local law, grid and solver settings (default: `LtcaModel()` or the case's).
+    progress : callable, optional
+        Called as ``progress(done, total)`` after each engagement position.
+    check : bool
+        Store the complementarity residual of every solution (``complementarity_residual``).
+    system_deflection : bool, optional
+        Couple the LTCA to the system's deflection (needs a `Case` with a ``[system]`` table); default: the
+        case's ``[ltca].system_deflection``, off for a `GearPair`. False is the paper's model.
+    **settings
+        Changes to the model (``points_per_line=20``, ``compliance="fe"``, ...).
+
+    Returns
+    -------
+    xarray.Dataset
+        Coordinates ``torque`` [N m] and ``pinion_angle`` [rad]; ``mesh_stiffness`` k_m [N/m] (Eq. 2),
+        ``lste`` [m], ``lcme`` e_m [m] (Eq. 5), ``point_load`` [N] and the contact pattern, all along the contact
+        normal; the model choices in the attributes.
+
+    Examples
+    --------
+    >>> import math
+    >>> from helixdyn.contact.model import LtcaModel
+    >>> from helixdyn.gear.geometry import Gear, GearPair
+    >>> pair = GearPair(Gear(20, "right"), Gear(20, "left"), 10e-3, math.radians(20), math.radians(25), 60e-3)
+    >>> ds = run_ltca(pair, torques=[1500], model=LtcaModel(positions_per_mesh=8, points_per_line=16))
+    >>> ds.mesh_stiffness.dims, ds.mesh_stiffness.attrs["units"], ds.attrs["compliance"]
+    (('torque', 'pinion_angle'), 'N/m', 'analytic')
+    """
+    from .gear.geometry import GearPair
+
+    if system_deflection is None:
+        system_deflection = not isinstance(pair, GearPair) and pair.ltca.system_deflection
+    if system_deflection:
+        if isinstance(pair, GearPair):
+            raise InputError("system_deflection", "needs a Case with a [system] table (the shafts and bearings "
+                                                  "whose deflection the LTCA is coupled to)")
+        from .deflection.coupled_ltca import run_coupled_ltca
+        return run_coupled_ltca(pair, errors, torques, model, progress=progress, check=check, **settings)
+    from .contact.ltca import solve_ltca
+    return solve_ltca(pair, errors, torques, model, progress=progress, check=check, **settings)
+
+
 def ltca_excitation(case, torque: float, errors=None, *, ltca=None, cache=None, ltca_settings=None):
     """The LTCA's mesh excitation k_m(θ), e_m(θ) of `case` at one output torque, reused where possible.
 
@@ -99,8 +160,6 @@ def _excitation(case, torque, errors=None, *, ltca=None, cache=None, settings=No
         return MeshExcitation.from_ltca(ltca, torque), "given", detail, None
     from . import result_cache
     from .cache_entry import cache_folder
-    from .contact.ltca import run_ltca
-
     pair, es, _, model = case.ltca_inputs(torques=[torque], errors=errors, **(settings or {}))
     coupled = case.ltca.system_deflection
     folder = None if cache is None else cache_folder(None if cache == DEFAULT_CACHE else cache)

@@ -25,10 +25,10 @@ import pytest
 from deflection_cases import coupled_case
 from scipy.optimize import brentq
 
-from helixdyn.contact.ltca import run_ltca
 from helixdyn.deflection.coupled_ltca import system_model
 from helixdyn.deflection.mesh_motion import SystemResponse
 from helixdyn.gear.deviations import Misalignment
+from helixdyn.pipeline import run_ltca
 
 E = 206e9
 K_BEARING = 1e14

@@ -8,7 +8,7 @@ import pytest
 from deflection_cases import OVERHUNG, coupled_case, coupled_case_text
 
 from helixdyn import cli
-from helixdyn.contact.ltca import cycle_mesh_periods, run_ltca
+from helixdyn.contact.ltca import cycle_mesh_periods
 from helixdyn.deflection.coupled_ltca import system_model
 from helixdyn.deflection.mesh_motion import SystemResponse
 from helixdyn.deflection.outputs import case_face_misalignment
@@ -16,6 +16,7 @@ from helixdyn.design import DesignProblem, DesignSpace, Modification, run_design
 from helixdyn.design.case_table import design_problem
 from helixdyn.errors import InputError
 from helixdyn.gear.deviations import ErrorSet
+from helixdyn.pipeline import run_ltca
 from helixdyn.tolerance.grid import StudyGrid
 
 UM = 1e-6

@@ -8,10 +8,10 @@ import pytest
 from deflection_cases import OVERHUNG, coupled_case
 
 from helixdyn.case import parse_case
-from helixdyn.contact.ltca import run_ltca
 from helixdyn.deflection.coupled_ltca import run_coupled_ltca, system_model
 from helixdyn.deflection.iteration import CouplingSettings, Iterate, LoadModel, couple
 from helixdyn.errors import ConvergenceError, InputError
+from helixdyn.pipeline import run_ltca
 
 SMALL = dict(OVERHUNG, positions=16, points=20)
 

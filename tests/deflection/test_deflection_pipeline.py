@@ -8,9 +8,9 @@ from deflection_cases import OVERHUNG, coupled_case
 
 import helixdyn
 from helixdyn import pipeline
-from helixdyn.contact.ltca import run_ltca
 from helixdyn.deflection.coupled_ltca import system_misalignment, system_model
 from helixdyn.deflection.mesh_motion import SystemResponse
+from helixdyn.pipeline import run_ltca
 from helixdyn.system.excitation import MeshExcitation
 from helixdyn.system.mesh_frame import MeshFrame, place_mesh_load
 

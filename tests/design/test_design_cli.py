@@ -72,7 +72,7 @@ def test_design_writes_the_run_and_a_ready_case_file(tmp_path):
         assert ready.modifications[gear].tip_relief.amplitude == pytest.approx(x[0], abs=1e-10)
     assert ready.modifications["pinion"].crowning.amplitude == pytest.approx(x[1], abs=1e-10)
     assert ready.modifications["wheel"].crowning is None
-    from helixdyn.contact.ltca import run_ltca
+    from helixdyn.pipeline import run_ltca
     ds = run_ltca(ready, torques=[500, 1500, 2500], errors="none", positions_per_mesh=8, points_per_line=12)
     ppte = np.ptp(ds.lste.values, axis=1) @ np.array([0.25, 0.5, 0.25])
     assert ppte == pytest.approx(objective, rel=1e-4)  # the case file reproduces the design's objective

@@ -4,10 +4,10 @@ below the first resonance the dynamic TE ranks the candidates as the static TE d
 import numpy as np
 import pytest
 
-from helixdyn.contact.ltca import run_ltca
 from helixdyn.design import DesignProblem, DesignSpace, Modification
 from helixdyn.design.evaluation import Evaluator
 from helixdyn.dynamics.sweep import run_sweep
+from helixdyn.pipeline import run_ltca
 
 UM, MM = 1e-6, 1e-3
 TORQUES = (500.0, 2000.0)

@@ -7,10 +7,10 @@ import numpy as np
 import pytest
 
 from helixdyn import Gear, GearPair, LtcaModel
-from helixdyn.contact.ltca import run_ltca
 from helixdyn.design import DesignProblem, DesignSpace, Modification, Robust, run_design
 from helixdyn.design.evaluation import Evaluator
 from helixdyn.errors import InputError
+from helixdyn.pipeline import run_ltca
 from helixdyn.tolerance import ToleranceModel
 
 UM, MM = 1e-6, 1e-3

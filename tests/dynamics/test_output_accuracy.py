@@ -4,10 +4,10 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from helixdyn.contact.ltca import run_ltca
 from helixdyn.dynamics.accuracy import THRESHOLD, coarse_excitation, estimate, flagged, relative_error, with_error
 from helixdyn.dynamics.coarse import DYNAMIC_FIGURES
 from helixdyn.dynamics.run import run_dynamics
+from helixdyn.pipeline import run_ltca
 from helixdyn.system.excitation import MeshExcitation
 
 SPEED, TORQUE = 5000.0, 300.0

@@ -132,7 +132,7 @@ def test_fe_compliance_reproduces_the_sideband_ordering_at_300(case):
     """With the FE tooth compliance (the paper's way; tables built once and cached, ~2 min per gear if not
     cached) the 300 N m ordering of the paper appears: the largest sideband of the DTE exceeds the mesh line,
     and at 2500 N m the mesh line dominates again. Measured: 0.84 and 6.8 (analytic compliance: 1.18, 9.5)."""
-    from helixdyn.contact.ltca import run_ltca
+    from helixdyn.pipeline import run_ltca
     ltca = run_ltca(case, torques=[300.0, 2500.0], errors="long", compliance="fe")
     dyn = run_dynamics(case, speed_rpm=SPEED, torques=[300.0, 2500.0], ltca=ltca)
     assert mesh_to_sideband(dyn, 300.0) < 1.0

@@ -3,12 +3,11 @@ import numpy as np
 import pytest
 
 from helixdyn.case import load_case
-from helixdyn.contact.ltca import run_ltca
 from helixdyn.dynamics.equations import DynamicSystem
 from helixdyn.dynamics.harmonic_balance import solve_harmonic_balance
 from helixdyn.dynamics.newmark import integrate_newmark, integrate_newmark_direct
 from helixdyn.dynamics.series import MeshSeries
-from helixdyn.pipeline import system_model
+from helixdyn.pipeline import run_ltca, system_model
 from helixdyn.system.excitation import MeshExcitation
 from helixdyn.system.modal import damping_matrix
 

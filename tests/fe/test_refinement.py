@@ -8,7 +8,7 @@ pytest.importorskip("skfem")
 @pytest.mark.slow
 def test_mean_mesh_stiffness_changes_less_than_two_percent_default_to_fine(tmp_path, monkeypatch):
     from helixdyn.case import load_case
-    from helixdyn.contact.ltca import run_ltca
+    from helixdyn.pipeline import run_ltca
     monkeypatch.setenv("HELIXDYN_CACHE", str(tmp_path))
     case = load_case("yuan2018")
     km = {res: run_ltca(case, torques=[100, 1000, 2500], errors="none", compliance="fe",

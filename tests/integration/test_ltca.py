@@ -11,11 +11,12 @@ import pytest
 
 from helixdyn.contact.compliance import make_compliance, pair_flexibility
 from helixdyn.contact.grid import contact_grid, positions
-from helixdyn.contact.ltca import mesh_force, run_ltca
+from helixdyn.contact.ltca import mesh_force
 from helixdyn.contact.positions import build_positions, mesh_quantities
 from helixdyn.contact.solver import solve_contact
 from helixdyn.errors import InputError
 from helixdyn.gear.deviations import Component, ErrorSet
+from helixdyn.pipeline import run_ltca
 
 COARSE = dict(positions_per_mesh=16, points_per_line=20)
 

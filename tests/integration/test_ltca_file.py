@@ -12,9 +12,10 @@ import xarray as xr
 
 from helixdyn.case import load_case
 from helixdyn.cli import main
-from helixdyn.contact.ltca import run_ltca, summarize
+from helixdyn.contact.ltca import summarize
 from helixdyn.ltca_file import compact_encoding, point_fields, select_fields
 from helixdyn.output import netcdf_bytes
+from helixdyn.pipeline import run_ltca
 
 FAST = ["--torque", "300", "1500", "--positions", "8", "--points", "12", "--no-figures"]
 

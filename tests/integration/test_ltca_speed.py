@@ -17,11 +17,12 @@ from helixdyn.contact import ltca
 from helixdyn.contact import positions as position_problems
 from helixdyn.contact.compliance import make_compliance, pair_flexibility
 from helixdyn.contact.grid import contact_grid, positions
-from helixdyn.contact.ltca import estimate_ltca, run_ltca
+from helixdyn.contact.ltca import estimate_ltca
 from helixdyn.contact.model import LtcaModel, parse_cycle
 from helixdyn.contact.positions import PositionBuilder
 from helixdyn.errors import InputError
 from helixdyn.gear.deviations import separation
+from helixdyn.pipeline import run_ltca
 from helixdyn.threads import single_blas_thread
 
 HUNTING = Path(__file__).resolve().parents[1] / "data" / "hunting_23_57.toml"

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from helixdyn.case import load_case
-from helixdyn.contact.ltca import run_ltca
+from helixdyn.pipeline import run_ltca
 
 TORQUES = (150.0, 600.0)
 

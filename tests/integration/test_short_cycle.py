@@ -7,11 +7,11 @@ import math
 import numpy as np
 
 from helixdyn.cli import main
-from helixdyn.contact.ltca import run_ltca
 from helixdyn.contact.model import LtcaModel
 from helixdyn.contact.short_cycle import short_cycle_check
 from helixdyn.gear.deviations import Component, ErrorSet, GearErrors
 from helixdyn.gear.geometry import Gear, GearPair
+from helixdyn.pipeline import run_ltca
 
 
 def _pair_and_errors():

@@ -8,13 +8,13 @@ import numpy as np
 import pytest
 
 from helixdyn.contact.grid import contact_grid, positions
-from helixdyn.contact.ltca import run_ltca
 from helixdyn.contact.model import LtcaModel
 from helixdyn.errors import InputError
 from helixdyn.gear.deviations import ErrorSet, GearErrors, profile_roll_range, separation
 from helixdyn.gear.geometry import Gear, GearPair
 from helixdyn.measurement import Measurement, Pitch, Trace, measured_flanks
 from helixdyn.measurement.export import gear_data
+from helixdyn.pipeline import run_ltca
 
 UM = 1e-6
 

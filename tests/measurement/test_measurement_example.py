@@ -148,7 +148,7 @@ def test_the_comparison_is_converged_on_the_case_grid(measured_case, both):
     """Refining the grid (64 positions per mesh and 80 points per line against the case's 32 and 40) moves
     PPTE by < 0.05 µm, LCME p-p by < 0.2 µm and mean k_m by < 0.1 % for either set, and the measured pair stays
     within the noise of its shapes there too (|ΔLSTE| <= max |Δε| at every position, |ΔPPTE| < 2σ)."""
-    from helixdyn.contact.ltca import run_ltca
+    from helixdyn.pipeline import run_ltca
     fine_case = measured_case.with_settings(positions_per_mesh=64, points_per_line=80)
     fine = {n: run_ltca(fine_case, torques=[300, 2500], errors=n) for n in ("measured", "shapes")}
     for name in ("measured", "shapes"):

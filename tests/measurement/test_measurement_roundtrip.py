@@ -8,7 +8,6 @@ import numpy as np
 import pytest
 
 from helixdyn.contact.grid import contact_grid, positions
-from helixdyn.contact.ltca import run_ltca
 from helixdyn.contact.model import LtcaModel
 from helixdyn.errors import InputError
 from helixdyn.gear.deviations import Component, ErrorSet, GearErrors, separation
@@ -21,6 +20,7 @@ from helixdyn.measurement import (
     write_error_set,
     write_measurement,
 )
+from helixdyn.pipeline import run_ltca
 from helixdyn.tolerance import ToleranceModel
 from helixdyn.tolerance.sampling import sample_error_sets
 

@@ -235,6 +235,15 @@ BIG = [
 ]
 
 
+
+def estimate_first(stdout: str, prefix: str = "estimate: ~") -> bool:
+    """The estimate comes before any result: only the run's preamble precedes it (the defaults taken from the
+    case, "helixdyn <command>: from the case: ...", and the expected size of ltca.nc)."""
+    lines = stdout.splitlines()
+    at = next((i for i, line in enumerate(lines) if line.startswith(prefix)), None)
+    return at is not None and all(line.startswith(("helixdyn ", "ltca.nc: ~")) for line in lines[:at])
+
+
 @pytest.mark.slow  # subprocess runs of the real command
 @pytest.mark.parametrize("args, flag", BIG, ids=[" ".join(a) for a, _ in BIG])
 def test_a_run_beyond_the_limits_is_refused_at_once(tmp_path, cache, args, flag):
@@ -243,7 +252,7 @@ def test_a_run_beyond_the_limits_is_refused_at_once(tmp_path, cache, args, flag)
     one_line(res, 2, flag)
     assert time.perf_counter() - t0 < 60 and not (tmp_path / "out").exists()
     if flag.startswith("--max-"):  # a refusal by the estimate shows the estimate first
-        assert res.stdout.startswith("estimate: ~"), res.stdout
+        assert estimate_first(res.stdout), res.stdout
 
 
 @pytest.mark.slow  # subprocess runs of the real command
@@ -254,7 +263,7 @@ def test_a_hunting_cycle_of_1999_2000_teeth_is_refused_by_its_memory(tmp_path, c
                     .replace('name = "example"', 'name = "big"'))
     res = run("ltca", str(case), "--cycle", "hunting", "--out", str(tmp_path / "out"), timeout=90)
     line = one_line(res, 2, "--max-memory", "GB", "shrink it", "--cycle")
-    assert res.stdout.startswith("estimate: ") and "GB" in line
+    assert estimate_first(res.stdout, "estimate: ") and "GB" in line
 
 
 def test_a_shaft_of_1e9_mm_is_refused(tmp_path):
@@ -271,7 +280,7 @@ def test_a_shaft_of_1e9_mm_is_refused(tmp_path):
 @pytest.mark.slow  # subprocess runs of the real command
 def test_the_estimate_is_printed_first_and_estimate_stops_there(tmp_path, cache):
     res = run("sweep", "--estimate", "--out", str(tmp_path / "out"))
-    assert res.returncode == 0 and res.stdout.startswith("estimate: ~") and "sweep: 361 speeds x 7" in res.stdout
+    assert res.returncode == 0 and estimate_first(res.stdout) and "sweep: 361 speeds x 7" in res.stdout
     assert not (tmp_path / "out").exists()
     res = run("ltca", "--positions", "4096", "--points", "1000", "--estimate")  # hours and gigabytes, said first
     assert res.returncode == 0 and " h, peak memory ~" in res.stdout and " GB (LTCA: 8,192 positions" in res.stdout
@@ -305,7 +314,7 @@ def test_design_estimates_its_search_before_it_starts(tmp_path, cache, capsys):
     assert 15 < design_cost(robust).seconds / one < 30  # 21 error sets a candidate, the nominal search, the check
     out = str(tmp_path / "out")
     assert main(["design", "--estimate", "--out", out]) == 0
-    assert capsys.readouterr().out.startswith("estimate: ~") and not (tmp_path / "out").exists()
+    assert estimate_first(capsys.readouterr().out) and not (tmp_path / "out").exists()
     for flags, field in ((["--max-time", "1s"], "--max-time"), (["--workers", "1000"], "--workers")):
         assert main(["design", *flags, "--out", out]) == 2
         captured = capsys.readouterr()

@@ -14,7 +14,7 @@ PENDING = {"helixdyn.contact.compliance", "helixdyn.contact.solver"}
 
 #: entry points with full numpydoc sections (Parameters and Returns)
 NUMPYDOC = [
-    "helixdyn.contact.ltca.run_ltca", "helixdyn.contact.model.LtcaModel", "helixdyn.case.Case.ltca_inputs",
+    "helixdyn.pipeline.run_ltca", "helixdyn.contact.model.LtcaModel", "helixdyn.case.Case.ltca_inputs",
     "helixdyn.system.modal.solve_modes", "helixdyn.system.static.solve_static",
     "helixdyn.system.model.SystemModel.add_mesh",
     "helixdyn.system.model.SystemModel.add_gear_mesh", "helixdyn.system.model.SystemModel.add_gear_blank",

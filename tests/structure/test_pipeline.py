@@ -5,7 +5,7 @@ import pytest
 
 import helixdyn
 from helixdyn import pipeline, result_cache
-from helixdyn.contact.ltca import run_ltca
+from helixdyn.pipeline import run_ltca
 from helixdyn.system.case_section import system_settings, system_table
 
 COARSE = {"positions_per_mesh": 8, "points_per_line": 16}
@@ -33,7 +33,7 @@ def test_cache_reuses_the_ltca_and_is_keyed_by_the_settings(case, tmp_path, monk
         calls.append(1)
         return real(*args, **kwargs)
 
-    monkeypatch.setattr("helixdyn.contact.ltca.run_ltca", counting)
+    monkeypatch.setattr("helixdyn.pipeline.run_ltca", counting)
     first, k1 = pipeline.system_model(case, cache=tmp_path, study=True)
     second, k2 = pipeline.system_model(case, cache=tmp_path, study=True)
     assert len(calls) == 1, "the second model must reuse the cached LTCA"
@@ -77,7 +77,7 @@ def test_an_ltca_result_can_be_passed_in(case):
 
 
 def test_given_and_iso_sources_run_no_ltca(case, monkeypatch):
-    monkeypatch.setattr("helixdyn.contact.ltca.run_ltca", lambda *a, **k: pytest.fail("no LTCA expected"))
+    monkeypatch.setattr("helixdyn.pipeline.run_ltca", lambda *a, **k: pytest.fail("no LTCA expected"))
     raw = system_table(case)
     given = float(raw["mesh"]["stiffness_N_per_m"])  # the case file's value [N/m]
     for source, expected in (("given", given), ("iso6336", None)):
@@ -101,7 +101,7 @@ def test_parser_alone_never_runs_the_ltca(case, monkeypatch):
     ds = run_ltca(case, torques=[2500])
     via_pipeline = pipeline.system_model(case)  # the pipeline runs the LTCA
     assert via_pipeline.mesh.element.stiffness == pytest.approx(float(ds.mesh_stiffness.mean()), rel=1e-12)
-    monkeypatch.setattr("helixdyn.contact.ltca.run_ltca", lambda *a, **k: pytest.fail("no LTCA expected"))
+    monkeypatch.setattr("helixdyn.pipeline.run_ltca", lambda *a, **k: pytest.fail("no LTCA expected"))
     assert build_system(system_table(case), case.pair, 9e8).mesh.element.stiffness == 9e8
 
 

@@ -34,9 +34,6 @@ FIGURE_MODULES = ("helixdyn.figures",)
 
 #: import edges (importer, imported) still allowed to close a cycle or to go up a layer: reason and issue
 ALLOWED_IMPORTS = {
-    ("helixdyn.contact.ltca", "helixdyn.deflection.coupled_ltca"):
-        "run_ltca(case) runs the coupled LTCA when the case asks: the case-level dispatch sits in the contact layer "
-        "(#23 follow-up: a case-level run_ltca above contact/ and deflection/)",
 }
 #: functions over 80 lines that stay long: reason (prefer "# long because ..." above the function)
 ALLOWED_LONG: dict[str, str] = {}

@@ -12,9 +12,10 @@ import numpy as np
 import pytest
 
 from helixdyn.case import load_case
-from helixdyn.contact.ltca import run_ltca, summarize
+from helixdyn.contact.ltca import summarize
 from helixdyn.dynamics.run import run_dynamics
 from helixdyn.dynamics.summary import summary_rows
+from helixdyn.pipeline import run_ltca
 
 #: a unit as written in a header or a ``units`` attribute -> its value in SI
 SI = {"m": 1.0, "mm": 1e-3, "um": 1e-6, "µm": 1e-6, "N": 1.0, "N m": 1.0, "N·m": 1.0, "N/m": 1.0, "N/um": 1e6,

@@ -60,8 +60,8 @@ def test_block_without_a_small_enough_reduction_is_solved_in_full(ctx, ops):
 def hunting_op():
     """The built-in 23/57 example (grade-6 errors on both gears: a pinion revolution, 23 meshes, H ≈ 460)."""
     from helixdyn.case import load_case
-    from helixdyn.contact.ltca import run_ltca
     from helixdyn.dynamics.run import operating_point
+    from helixdyn.pipeline import run_ltca
     case = load_case("example")
     return operating_point(case, 300.0, run_ltca(case, torques=[300.0], errors="grade6"), speed_rpm=3000.0)
 

@@ -2,7 +2,6 @@
 import numpy as np
 import pytest
 
-from helixdyn.contact.ltca import run_ltca
 from helixdyn.dynamics import linearisation as lin
 from helixdyn.dynamics import nonlinear as nl
 from helixdyn.dynamics.mesh_force import MeshForceTable, table_torques
@@ -10,6 +9,7 @@ from helixdyn.dynamics.run import operating_point
 from helixdyn.dynamics.sweep import run_sweep
 from helixdyn.dynamics.sweep_point import build_context, solve_speeds
 from helixdyn.errors import InputError
+from helixdyn.pipeline import run_ltca
 
 N = 2 * nl.STEPS_PER_MESH  # steps per two-mesh cycle
 MID, HEAVY = 1000.0, 2500.0

@@ -3,10 +3,10 @@
 import numpy as np
 import pytest
 
-from helixdyn.contact.ltca import run_ltca
 from helixdyn.contact.model import LtcaModel
 from helixdyn.dynamics.sweep import run_sweep
 from helixdyn.errors import InputError
+from helixdyn.pipeline import run_ltca
 from helixdyn.tolerance import ToleranceModel, run_tolerance_study, sample_error_sets
 from helixdyn.tolerance.result import DYNAMIC_OUTPUTS
 

@@ -6,10 +6,11 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from helixdyn.contact.ltca import face_load_factor, run_ltca
+from helixdyn.contact.ltca import face_load_factor
 from helixdyn.contact.model import LtcaModel
 from helixdyn.errors import InputError
 from helixdyn.gear.deviations import ErrorSet
+from helixdyn.pipeline import run_ltca
 from helixdyn.tolerance import ToleranceModel, ToleranceStudy, run_tolerance_study
 from helixdyn.tolerance.result import OUTPUTS
 from helixdyn.tolerance.sampling import sample_error_sets

@@ -8,7 +8,7 @@ import pytest
 from scipy.interpolate import RegularGridInterpolator
 
 from helixdyn.contact.grid import contact_grid, positions
-from helixdyn.contact.ltca import cycle_mesh_periods, run_ltca
+from helixdyn.contact.ltca import cycle_mesh_periods
 from helixdyn.contact.model import LtcaModel
 from helixdyn.gear.deviations import (
     ErrorSet,
@@ -19,6 +19,7 @@ from helixdyn.gear.deviations import (
     tooth_offsets,
 )
 from helixdyn.gear.flanks import ToothFlanks
+from helixdyn.pipeline import run_ltca
 
 
 def _random_flanks(z, rng, topography=True):

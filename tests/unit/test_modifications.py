@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 
 from helixdyn.contact.grid import contact_grid, positions
-from helixdyn.contact.ltca import run_ltca
 from helixdyn.gear.deviations import Component, ErrorSet, GearErrors, Misalignment, separation
+from helixdyn.pipeline import run_ltca
 
 UM, MM = 1e-6, 1e-3
 

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from helixdyn import pipeline
-from helixdyn.contact.ltca import run_ltca
+from helixdyn.pipeline import run_ltca
 from helixdyn.system import solve_modes
 
 SHORT_TORQUES = (100, 300, 500, 1000, 1500, 2000, 2500)

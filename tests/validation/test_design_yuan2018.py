@@ -11,10 +11,11 @@ import numpy as np
 import pytest
 
 from helixdyn.case import load_case, parse_case
-from helixdyn.contact.ltca import face_load_factor, run_ltca
+from helixdyn.contact.ltca import face_load_factor
 from helixdyn.design import run_design
 from helixdyn.design.case_table import design_problem
 from helixdyn.dynamics.sweep import run_sweep, speed_grid
+from helixdyn.pipeline import run_ltca
 
 PAPER_TORQUES = (100, 300, 500, 1000, 1500, 2000, 2500)
 HEAVY = np.array(PAPER_TORQUES) >= 1500  # where the duty cycle runs most (time shares 4, 2, 1 of 10)

@@ -18,9 +18,9 @@ import warnings
 import numpy as np
 import pytest
 
-from helixdyn.contact.ltca import run_ltca
 from helixdyn.dynamics.run import run_dynamics
 from helixdyn.dynamics.sweep import run_sweep
+from helixdyn.pipeline import run_ltca
 
 pytestmark = pytest.mark.slow
 

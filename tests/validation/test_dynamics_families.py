@@ -31,7 +31,6 @@ import numpy as np
 import pytest
 
 from helixdyn.case import load_case, parse_case
-from helixdyn.contact.ltca import run_ltca
 from helixdyn.dynamics import nonlinear as nl
 from helixdyn.dynamics import resonance as rz
 from helixdyn.dynamics.harmonic_balance import solve_harmonic_balance
@@ -41,6 +40,7 @@ from helixdyn.dynamics.run import operating_point, run_dynamics
 from helixdyn.dynamics.series import RESPONSE_TOLERANCE
 from helixdyn.dynamics.sweep import run_sweep
 from helixdyn.errors import InputError
+from helixdyn.pipeline import run_ltca
 from helixdyn.system.modal import solve_modes
 from helixdyn.threads import single_blas_thread
 

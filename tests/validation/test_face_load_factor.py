@@ -12,9 +12,10 @@ within 10 %.
 import numpy as np
 import pytest
 
-from helixdyn.contact.ltca import face_load_factor, mesh_force, run_ltca
+from helixdyn.contact.ltca import face_load_factor, mesh_force
 from helixdyn.contact.model import LtcaModel
 from helixdyn.gear.deviations import Component, ErrorSet, GearErrors
+from helixdyn.pipeline import run_ltca
 
 MODEL = LtcaModel(positions_per_mesh=16, points_per_line=20)
 TORQUES = [500.0, 1500.0, 2500.0]

@@ -8,8 +8,9 @@ tests/validation/test_ltca_headline.py -s` prints the measured ones in the page'
 import numpy as np
 import pytest
 
-from helixdyn.contact.ltca import run_ltca, summarize
+from helixdyn.contact.ltca import summarize
 from helixdyn.gear.iso6336 import mean_mesh_stiffness_n_per_m, mesh_stiffness
+from helixdyn.pipeline import run_ltca
 
 # error-free pair: k_m [N/µm] at 100 / 500 / 1500 / 2500 N m, transverse k_m at 1500 N m [N/µm],
 # ratio to ISO c_γα·b, ripple p-p at 1500 N m [%]

@@ -16,8 +16,8 @@ import math
 import numpy as np
 import pytest
 
-from helixdyn.contact.ltca import run_ltca
 from helixdyn.gear.iso6336 import mean_mesh_stiffness_n_per_m, mesh_stiffness
+from helixdyn.pipeline import run_ltca
 
 AMPLITUDE_UM = 26.71  # paper 4.1.1, short-term error amplitude on the plane of action
 PALMGREN = 0.9

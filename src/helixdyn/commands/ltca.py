@@ -79,8 +79,9 @@ def run(args) -> int:
 
 def _run(args, figures) -> int:
     from ..case import load_case
-    from ..contact.ltca import describe_estimate, estimate_ltca, run_ltca, summarize
+    from ..contact.ltca import describe_estimate, estimate_ltca, summarize
     from ..errors import renamed
+    from ..pipeline import run_ltca
     from .progress import progress_bar
 
     case = load_case(args.case)

@@ -1,7 +1,8 @@
 """Loaded tooth contact analysis over a mesh cycle or a hunting cycle, for many torques.
 
-``run_ltca(pair, errors, torques, model)`` (or ``run_ltca(case, torques=..., errors=...)`` with a case file's
-defaults) returns an `xarray.Dataset` with coordinates ``torque`` [N m] (output
+``solve_ltca(pair, errors, torques, model)`` (or ``solve_ltca(case, torques=..., errors=...)`` with a case
+file's defaults; `helixdyn.pipeline.run_ltca` is the entry that also couples it to the system's deflection)
+returns an `xarray.Dataset` with coordinates ``torque`` [N m] (output
 torque on the driven wheel) and ``pinion_angle`` [rad], and per torque and position the LSTE ξ, the TVMS k_m
 (paper Eq. 2), the LCME e_m (Eq. 5), the load on every contact point and the contact pattern. All mesh
 quantities are along the contact normal (flank normal in the plane of action, inclined by β_b); the
@@ -61,60 +62,11 @@ def mesh_force(pair: GearPair, torque: float) -> float:
     return torque / (pair.base_radius(pair.wheel) * math.cos(pair.base_helix_angle))
 
 
-def run_ltca(pair, errors=None, torques=None, model: LtcaModel | None = None, *, progress=None,
-             check: bool = True, system_deflection: bool | None = None, **settings):
-    """Loaded tooth contact analysis of a gear pair with an error set at several torques.
-
-    With a `Case` whose ``[ltca].system_deflection`` is on (the default with a ``[system]`` table), the
-    misalignment the shafts, bearings and gear bodies of the system take under each torque is added to the
-    flanks' separation and iterated with the load distribution to consistency
-    (`helixdyn.deflection.coupled_ltca.run_coupled_ltca`, docs/deflection.md).
-
-    Parameters
-    ----------
-    pair : GearPair or Case
-        The gear pair. A `Case` supplies its defaults: error-set names, the torques of the set or of
-        ``[ltca].torques_Nm``, its `LtcaModel` (and its name and citation go into the attributes).
-    errors : ErrorSet or str, optional
-        The deviations (default: none). A name needs a `Case`.
-    torques : sequence of float
-        Output torques on the driven wheel [N m], each > 0. Default (with a `Case` only): the case's.
-    model : LtcaModel, optional
-        Compliance, local law, grid and solver settings (default: `LtcaModel()` or the case's).
-    progress : callable, optional
-        Called as ``progress(done, total)`` after each engagement position.
-    check : bool
-        Store the complementarity residual of every solution (``complementarity_residual``).
-    system_deflection : bool, optional
-        Couple the LTCA to the system's deflection (needs a `Case` with a ``[system]`` table); default: the
-        case's ``[ltca].system_deflection``, off for a `GearPair`. False is the paper's model.
-    **settings
-        Changes to the model (``points_per_line=20``, ``compliance="fe"``, ...).
-
-    Returns
-    -------
-    xarray.Dataset
-        Coordinates ``torque`` [N m] and ``pinion_angle`` [rad]; ``mesh_stiffness`` k_m [N/m] (Eq. 2),
-        ``lste`` [m], ``lcme`` e_m [m] (Eq. 5), ``point_load`` [N] and the contact pattern, all along the contact
-        normal; the model choices in the attributes.
-
-    Examples
-    --------
-    >>> import math
-    >>> from helixdyn.gear.geometry import Gear, GearPair
-    >>> pair = GearPair(Gear(20, "right"), Gear(20, "left"), 10e-3, math.radians(20), math.radians(25), 60e-3)
-    >>> ds = run_ltca(pair, torques=[1500], model=LtcaModel(positions_per_mesh=8, points_per_line=16))
-    >>> ds.mesh_stiffness.dims, ds.mesh_stiffness.attrs["units"], ds.attrs["compliance"]
-    (('torque', 'pinion_angle'), 'N/m', 'analytic')
-    """
-    if system_deflection is None:
-        system_deflection = not isinstance(pair, GearPair) and pair.ltca.system_deflection
-    if system_deflection:
-        if isinstance(pair, GearPair):
-            raise InputError("system_deflection", "needs a Case with a [system] table (the shafts and bearings "
-                                                  "whose deflection the LTCA is coupled to)")
-        from ..deflection.coupled_ltca import run_coupled_ltca
-        return run_coupled_ltca(pair, errors, torques, model, progress=progress, check=check, **settings)
+def solve_ltca(pair, errors=None, torques=None, model: LtcaModel | None = None, *, progress=None,
+               check: bool = True, **settings):
+    """The loaded tooth contact analysis itself, the paper's model (no coupling to the system's deflection):
+    parameters and result as `helixdyn.pipeline.run_ltca`, which calls it, or couples it to the system's
+    deflection when the case asks for that."""
     label, pair, es, torques, s = ltca_inputs(pair, errors, torques, model, settings)
     periods, grid, eps, compliance = ltca_grid(pair, es, s)
     forces = np.array([mesh_force(pair, t) for t in torques])
@@ -134,7 +86,7 @@ def ltca_grid(pair: GearPair, errors: ErrorSet, model: LtcaModel):
 
 
 def ltca_inputs(pair, errors=None, torques=None, model=None, settings=None):
-    """The front matter shared by `run_ltca`, `estimate_ltca` and the tolerance study: (label, pair, error set,
+    """The front matter shared by `solve_ltca`, `estimate_ltca` and the tolerance study: (label, pair, error set,
     torques, model) from a `GearPair` or a `Case` (its defaults and names)."""
     settings = settings or {}
     label = {"case": "", "citation": ""}
@@ -216,7 +168,7 @@ def describe_estimate(estimate: dict) -> str:
 
 def ltca_dataset(pair, es, s, label, grid, eps, torques, forces, load, out, periods, elapsed):
     """The LTCA results as an xarray.Dataset with units and directions (`s` the LtcaModel; `load`, `out` from
-    `solve_positions`; `label` the case name and citation): what `run_ltca` returns."""
+    `solve_positions`; `label` the case name and citation): what `solve_ltca` returns."""
     import xarray as xr
 
     theta = grid.pinion_angle

@@ -4,7 +4,7 @@
 λ of paper Eq. 1, the initial separation ε and the local contact law — building λ once per phase of the mesh
 period when the compliance repeats from tooth to tooth. `solve_positions` solves every position for every mesh
 force in warm-start chains, on one process or on forked workers writing into shared memory, with BLAS held to
-one thread; `mesh_quantities` gives Eq. 2 and Eq. 5 from a solution. `ltca.run_ltca` drives them.
+one thread; `mesh_quantities` gives Eq. 2 and Eq. 5 from a solution. `ltca.solve_ltca` drives them.
 """
 from __future__ import annotations
 

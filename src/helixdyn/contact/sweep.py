@@ -19,7 +19,7 @@ from ..gear.geometry import Gear, GearPair
 from ..gear.iso6336 import mean_mesh_stiffness_n_per_m, mesh_stiffness
 from .compliance import slice_compliance
 from .local import LocalContact
-from .ltca import run_ltca
+from .ltca import solve_ltca
 from .model import LtcaModel
 
 LINE_LOAD = 300e3  # N/m of face width, tangential at the reference circle
@@ -144,7 +144,7 @@ def iso_ratio_decomposition(teeth_pinion, teeth_wheel, normal_module_mm, laws=("
 def mean_transverse_stiffness(pair: GearPair, compliance="analytic", **settings):
     """Mean k_m cos²β_b [N/m] of the error-free pair over one mesh cycle at the sweep's line load."""
     pair.validate()
-    ds = run_ltca(pair, None, [output_torque(pair)], sweep_model(compliance, **settings), check=False)
+    ds = solve_ltca(pair, None, [output_torque(pair)], sweep_model(compliance, **settings), check=False)
     return float(ds.mesh_stiffness_transverse.mean())
 
 

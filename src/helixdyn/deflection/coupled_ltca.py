@@ -58,7 +58,7 @@ def run_coupled_ltca(case, errors=None, torques=None, model=None, *, system=None
         A case (its pair, error sets, LTCA model and, unless `system` is given, its ``[system]`` table), or a
         `GearPair` with `system`.
     errors, torques, model, progress, check, **settings
-        As `helixdyn.contact.ltca.run_ltca`.
+        As `helixdyn.pipeline.run_ltca`.
     system : SystemModel, optional
         The system to couple to, its mesh built with `SystemModel.add_gear_mesh` for the same pair (default:
         the case's ``[system]`` model).

@@ -163,7 +163,7 @@ class DesignResult:
         flanks, coupled to the system's deflection when the design was (computed on first use)."""
         self._need_problem()
         if self._patterns is None:
-            from ..contact.ltca import run_ltca
+            from ..pipeline import run_ltca
             p = self.problem
             torques = sorted({min(p.torques), max(p.torques)})
             model = p.ltca_model.replace(cycle=int(self.dataset.attrs["mesh_periods"]))

@@ -26,7 +26,7 @@ def coarse_ltca_b(case, torques, errors, model, ltca_settings=None, tangent=Fals
     """LTCA Dataset of solution b at ``torques`` (half the positions per mesh and the points per line of the
     `LtcaModel` ``model``), or None when the model cannot be halved; with ``tangent`` also at T(1 ± h) and turned
     into the tangent mesh (`linearisation.tangent_ltca`)."""
-    from ..contact.ltca import run_ltca
+    from ..pipeline import run_ltca
     from .linearisation import tangent_ltca, tangent_torques
     half = None if model is None else coarse_settings(model)
     if half is None:

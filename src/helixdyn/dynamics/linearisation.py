@@ -136,7 +136,7 @@ def tangent_inputs(case, torques, errors=None, ltca=None, ltca_settings=None):
         The tangent LTCA Dataset and {torque: mean k_m [N/m]}.
     """
     if ltca is None:
-        from ..contact.ltca import run_ltca
+        from ..pipeline import run_ltca
         es = case.errors(errors) if not hasattr(errors, "pinion") else errors
         ltca = run_ltca(case, torques=tangent_torques(torques), errors=es, **(ltca_settings or {}))
     tab = tangent_ltca(ltca, torques)

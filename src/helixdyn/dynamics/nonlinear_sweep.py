@@ -91,7 +91,7 @@ def sweep_nonlinear(case, speeds, torques, errors, *, workers=1, scheduler=None,
             raise InputError("directions", f"{d!r} (allowed: up, down)")
     own_ltca = ltca is None
     if ltca is None:
-        from ..contact.ltca import run_ltca
+        from ..pipeline import run_ltca
         ltca = run_ltca(case, torques=table_torques(torques), errors=errors)
     lt = np.asarray(ltca.torque.values, float)
     missing = [t for t in torques if not np.any(np.isclose(lt, t, rtol=1e-9))]

@@ -207,7 +207,7 @@ def _sweep_linear(case, speeds, torques, es, ltca, harmonics, samples_per_mesh, 
     tangent = mesh_stiffness == "tangent"
     own_ltca = ltca is None
     if ltca is None:
-        from ..contact.ltca import run_ltca
+        from ..pipeline import run_ltca
         ltca = run_ltca(case, torques=lin.tangent_torques(torques) if tangent else torques, errors=es)
     ltca_seconds = _time.perf_counter() - start
     mesh_periods = int(ltca.attrs.get("mesh_periods", 1))

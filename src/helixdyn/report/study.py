@@ -338,7 +338,7 @@ def _tolerance(case, options):
 
 
 def _ltca(case, options, name):
-    from ..contact.ltca import run_ltca
+    from ..pipeline import run_ltca
     settings = {}
     if options.positions_per_mesh is not None:
         settings["positions_per_mesh"] = int(options.positions_per_mesh)
