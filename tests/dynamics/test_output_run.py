@@ -38,11 +38,13 @@ def test_defaults_from_the_case(short_run):
 
 def test_operating_point_uses_this_ltca_for_the_mean_stiffness(case, ltca_short, monkeypatch):
     import helixdyn.contact.ltca as ltca_module
+    import helixdyn.pipeline as pipeline_module
 
     def no_ltca(*a, **k):
         raise AssertionError("operating_point must not run a second LTCA")
 
-    monkeypatch.setattr(ltca_module, "run_ltca", no_ltca)
+    monkeypatch.setattr(pipeline_module, "run_ltca", no_ltca)  # the case-level entry
+    monkeypatch.setattr(ltca_module, "solve_ltca", no_ltca)  # the LTCA itself
     op = operating_point(case, 300.0, ltca_short, speed_rpm=5000.0)
     model, system = op["model"], op["system"]
     kbar = float(ltca_short.mesh_stiffness.sel(torque=300.0).mean())
