@@ -36,7 +36,7 @@ import numpy as np
 
 from ..errors import SPEED_LIMITS_RPM, InputError, distinct_positive_values
 from ..threads import single_blas_thread
-from .sweep_point import QUANTITIES, SWEEP_SAMPLES_PER_MESH, _block, build_context
+from .sweep_point import QUANTITIES, SWEEP_SAMPLES_PER_MESH, build_context
 
 __all__ = ["run_sweep", "speed_grid"]
 
@@ -44,11 +44,10 @@ DEFAULT_SPEEDS = (1000.0, 10000.0, 25.0)  # r/min: start, stop, step (Fig. 8 ran
 DEFAULT_TORQUES = (100.0, 300.0, 500.0, 1000.0, 1500.0, 2000.0, 2500.0)  # N m, the short-term set
 BLOCK_SPEEDS = 16  # speeds per task (a block of one torque)
 
-
 #: the most speeds one sweep takes (a grid is counted before it is made)
 MAX_SPEEDS = 100_000
 #: what the local workers' fork server imports before forking them (`parallel.connect`): the blocks' code
-SWEEP_PRELOAD = ("helixdyn.dynamics.sweep", "helixdyn.dynamics.nonlinear_sweep")
+SWEEP_PRELOAD = ("helixdyn.dynamics.sweep", "helixdyn.dynamics.base_receptance", "helixdyn.dynamics.nonlinear_sweep")
 
 
 def speed_grid(start, stop, step) -> np.ndarray:
@@ -104,7 +103,7 @@ def _torques(torques):
 def run_sweep(case, speeds_rpm=None, torques=None, errors="short", mesh="linear", workers=1, scheduler=None, *,
               harmonics=None, ltca=None, history_speeds_rpm=(), samples_per_mesh=SWEEP_SAMPLES_PER_MESH,
               resonances=True, block_speeds=BLOCK_SPEEDS, progress=None, nonlinear=None, mesh_stiffness="secant",
-              error_estimate=True, coarse_ltca=None):
+              error_estimate=True, coarse_ltca=None, receptances="shared"):
     """Steady-state response of ``case`` over a grid of pinion speeds and output torques (paper Fig. 8).
 
     Parameters
@@ -153,6 +152,9 @@ def run_sweep(case, speeds_rpm=None, torques=None, errors="short", mesh="linear"
         harmonics halved with the table.
     coarse_ltca : xarray.Dataset, optional
         The LTCA at half the positions per mesh and half the points per line, with ``ltca`` given.
+    receptances : {"shared", "full"}
+        ``shared``: each speed's receptances solved once without the mesh for all torques, each torque's by
+        Sherman–Morrison (exact, checked: `base_receptance`); ``full``: a sparse LU per D_n (the reference).
 
     Returns
     -------
@@ -167,6 +169,8 @@ def run_sweep(case, speeds_rpm=None, torques=None, errors="short", mesh="linear"
         case = load_case(case)
     if mesh not in ("linear", "nonlinear"):
         raise InputError("mesh", f"{mesh!r} (allowed: linear, nonlinear)")
+    if receptances not in ("shared", "full"):
+        raise InputError("receptances", f"{receptances!r} (allowed: shared, full)")
     from .linearisation import check_mesh_stiffness
     check_mesh_stiffness(mesh_stiffness)
     if mesh == "nonlinear" and mesh_stiffness != "secant":
@@ -196,15 +200,16 @@ def run_sweep(case, speeds_rpm=None, torques=None, errors="short", mesh="linear"
                                    **(nonlinear or {}))
         return _sweep_linear(case, speeds, torques, es, ltca, harmonics, samples_per_mesh, hist, block_speeds,
                              resonances, workers, scheduler, client, progress, mesh_stiffness, error_estimate,
-                             coarse_ltca)
+                             coarse_ltca, receptances)
     finally:
         close(client, cluster)
 
 
 def _sweep_linear(case, speeds, torques, es, ltca, harmonics, samples_per_mesh, hist, block_speeds, resonances,
-                  workers, scheduler, client, progress, mesh_stiffness="secant", error_estimate=True, coarse_ltca=None):
+                  workers, scheduler, client, progress, mesh_stiffness="secant", error_estimate=True, coarse_ltca=None,
+                  receptances="shared"):
     from . import linearisation as lin
-    from .parallel import map_blocks, worker_count
+    from .parallel import worker_count
     from .run import operating_point
     start = _time.perf_counter()
     tangent = mesh_stiffness == "tangent"
@@ -243,12 +248,14 @@ def _sweep_linear(case, speeds, torques, es, ltca, harmonics, samples_per_mesh, 
             block = speeds[j:j + step]
             tasks.append((i, (block, [h for h in hist if np.any(block == h)])))
     t_solve = _time.perf_counter()
-    results = map_blocks(_block, contexts, tasks, progress=progress, client=client)
+    from .base_receptance import solve_tasks
+    results, fallbacks = solve_tasks(contexts, tasks, speeds, step, len(torques), receptances, progress, client)
     solve_seconds = _time.perf_counter() - t_solve
     ds = _assemble(case, ltca, es, torques, speeds, [c[0] for c in contexts], ops, tasks, results, hist)
     if error_estimate:
         _add_errors(ds, speeds, tasks, results)
     ds.attrs["mesh_stiffness_model"] = mesh_stiffness
+    ds.attrs.update(receptances=receptances, receptance_fallbacks=fallbacks)
     if tangent:
         from .outputs import NORMAL
         ds.attrs["tangent_step"] = lin.TANGENT_STEP

@@ -1,0 +1,169 @@
+"""The sweep's receptances from the structure without its mesh, solved once for every torque (exact).
+
+D_n = S_n + a_n V Vᵀ with S_n = K_s − ω² M + i ω (C₀ + Ω G) the same for every torque of a sweep (the mesh enters
+only by k̄ and c_m: a_n = k̄ + i ω c_m) and ω = n ν Ω the same wherever the torques share the excitation order ν.
+With x = S_n⁻¹ V and g⁰ = Vᵀ x, Sherman–Morrison gives each torque's receptances exactly:
+
+    g_n = g⁰ / (1 + a_n g⁰),   u_n = x / (1 + a_n g⁰),
+
+so a speed costs max H base solves instead of Σ H sparse LUs over the torques (and the error estimate's coarse
+solutions), each on the short chains V touches (`band`). An a-posteriori check takes the full D_n residual of the
+Sherman–Morrison answer at the lowest and highest harmonic of each torque at the block's lowest and highest
+speed; a torque that fails it, or whose structure or order differs, is solved by the full sparse solve
+(`sweep_point.receptances`, the reference).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.sparse as sp
+
+from ..threads import single_blas_thread
+from .band import BandedChain, chains, solve_chains
+from .parallel import map_blocks
+from .sweep_point import TorqueContext, _block, _dynamic_stiffness, balance, block_reduction, figures, receptances
+
+__all__ = ["SharedSweep", "share", "solve_shared_block", "solve_tasks", "CHECK_TOLERANCE"]
+
+#: largest ‖D_n u_n − V‖ / ‖V‖ of a Sherman–Morrison answer the check lets through (as the full solve's own check)
+CHECK_TOLERANCE = 1e-10
+#: relative difference up to which two torques' structures without the mesh count as the same
+SAME_STRUCTURE = 1e-12
+
+
+def base_matrices(ctx: TorqueContext):
+    """K_s, M, C₀ − c_m-free damping and G of ``ctx`` without its mesh (CSC, the context's order)."""
+    V = ctx.V
+    cols = np.repeat(np.arange(ctx.n), np.diff(ctx.indptr))
+    vv = V[ctx.indices] * V[cols]
+    data = (ctx.k_data - ctx.mean_stiffness * vv, ctx.m_data, ctx.c_data - ctx.mesh_damping * vv, ctx.g_data)
+    return [sp.csc_matrix((d, ctx.indices, ctx.indptr), shape=(ctx.n, ctx.n)) for d in data]
+
+
+@dataclass
+class SharedSweep:
+    """Every torque's contexts of a sweep (``contexts[i]`` = (run, coarse a, coarse b)), the chains of their
+    common structure and which contexts share it."""
+
+    contexts: list
+    chains: list[BandedChain]
+    order: float
+    shared: set = field(default_factory=set)  # (torque index, slot) of the contexts solved from the base
+    full: bool = False  # every context by the full sparse solve (the reference)
+
+
+def _same(a: TorqueContext, b: TorqueContext, base_a, base_b) -> bool:
+    if a.n != b.n or a.order != b.order or not np.array_equal(a.indptr, b.indptr) \
+            or not np.array_equal(a.indices, b.indices) or not np.array_equal(a.V, b.V):
+        return False
+    for x, y in zip(base_a, base_b):
+        scale = np.abs(x.data).max() if x.nnz else 0.0
+        if np.abs(x.data - y.data).max(initial=0.0) > SAME_STRUCTURE * scale:
+            return False
+    return True
+
+
+def share(contexts, full=False) -> SharedSweep:
+    """`SharedSweep` of the sweep's contexts: the first run context's structure and the contexts equal to it."""
+    ref = contexts[0][0]
+    base = base_matrices(ref)
+    group = SharedSweep(list(contexts), chains(*base, ref.V), ref.order, full=bool(full))
+    if full or ref.harmonics == 0:
+        return group
+    for i, slots in enumerate(contexts):
+        for j, ctx in enumerate(slots):
+            if ctx is not None and ctx.harmonics > 0 and _same(ref, ctx, base, base_matrices(ctx)):
+                group.shared.add((i, j))
+    return group
+
+
+def _from_base(group: SharedSweep, ctx: TorqueContext, omegas, xs, H_max):
+    """g (S, H+1), U (S, H+1, n_b, 3) of ``ctx`` from the base solutions ``xs`` (per chain (S·H_max, m))."""
+    H = ctx.harmonics
+    S = omegas.size
+    w = np.arange(1, H + 1)[None, :] * (ctx.order * omegas)[:, None]
+    xh = [x.reshape(S, H_max, -1)[:, :H] for x in xs]
+    g0 = sum(x @ ch.v for x, ch in zip(xh, group.chains))
+    den = 1.0 + (ctx.mean_stiffness + 1j * w * ctx.mesh_damping) * g0
+    g = np.empty((S, H + 1), complex)
+    g[:, 0] = ctx.g0
+    g[:, 1:] = g0 / den
+    U = np.zeros((S, H + 1) + ctx.out_dofs.shape, complex)
+    rows = ctx.out_dofs.ravel()
+    flat = U[:, 1:].reshape(S, H, -1)
+    for x, ch in zip(xh, group.chains):
+        where = {int(r): k for k, r in enumerate(ch.rows)}
+        for k, r in enumerate(rows):
+            if int(r) in where:
+                flat[:, :, k] = x[:, :, where[int(r)]] / den
+    U[:, 1:] = flat.reshape(U[:, 1:].shape)
+    return g, U, den, xh, w
+
+
+def _check(group, ctx, omegas, den, xh, w) -> float:
+    """Largest full residual ‖D_n u_n − V‖ / ‖V‖ at the block's lowest and highest speed, harmonics 1 and H."""
+    worst = 0.0
+    nv = np.linalg.norm(ctx.V)
+    for i in {0, omegas.size - 1}:
+        for h in {0, ctx.harmonics - 1}:
+            u = np.zeros(ctx.n, complex)
+            for x, ch in zip(xh, group.chains):
+                u[ch.rows] = x[i, h] / den[i, h]
+            r = _dynamic_stiffness(ctx, w[i, h], omegas[i]) @ u - ctx.V
+            worst = max(worst, float(np.linalg.norm(r) / nv))
+    return worst
+
+
+def solve_shared_block(group: SharedSweep, speeds, history_speeds):
+    """Every torque's (and coarse solution's) steady state at a block of speeds: for each torque the
+    `sweep_point._block` result (scalars, acc, histories, [coarse a, coarse b]); and the number of contexts that
+    the check sent to the full solve."""
+    speeds = np.asarray(speeds, float).ravel()
+    omegas = speeds * 2.0 * np.pi / 60.0
+    fallbacks = 0
+    with single_blas_thread():
+        H_max = max((group.contexts[i][j].harmonics for i, j in group.shared), default=0)
+        xs = []
+        if H_max:
+            w = (np.arange(1, H_max + 1)[None, :] * (group.order * omegas)[:, None]).ravel()
+            xs, _ = solve_chains(group.chains, w, np.repeat(omegas, H_max))
+        out = []
+        for i, slots in enumerate(group.contexts):
+            solved = []
+            for j, ctx in enumerate(slots):
+                if ctx is None:
+                    solved.append(None)
+                    continue
+                pair = None
+                if (i, j) in group.shared:
+                    g, U, den, xh, w = _from_base(group, ctx, omegas, xs, H_max)
+                    if _check(group, ctx, omegas, den, xh, w) <= CHECK_TOLERANCE:
+                        pair = g, U
+                    else:
+                        fallbacks += 1
+                if pair is None:
+                    pair = receptances(ctx, omegas, block_reduction(ctx, speeds))
+                delta, r = balance(ctx, pair[0])
+                solved.append((figures(ctx, delta, r, pair[1], omegas * ctx.order), ctx))
+            (o, acc, dte, W), _ = solved[0]
+            hist = {float(x) for x in history_speeds[i]}
+            histories = {float(s): (dte[k], W[k]) for k, s in enumerate(speeds) if float(s) in hist}
+            out.append((o, acc, histories, [None if c is None else c[0][:2] for c in solved[1:]]))
+    return out, fallbacks
+
+
+def solve_tasks(contexts, tasks, speeds, step, n_torques, receptances, progress, client):
+    """The blocks' results in the order of ``tasks`` ((torque, block of speeds)) and the number of contexts that
+    the shared solve's check sent to the full solve. ``receptances="shared"``: one task per block of speeds for
+    every torque, the receptances from the structure without the mesh (`base_receptance`); ``"full"``: one task
+    per torque and block, a sparse LU per harmonic (the reference)."""
+    if receptances == "full":
+        return map_blocks(_block, contexts, tasks, progress=progress, client=client), 0
+    group = share(contexts)
+    starts = list(range(0, speeds.size, step))
+    hist = {(i, j): h for i, (block, h) in tasks for j in [int(np.searchsorted(speeds, block[0]))]}
+    jobs = [(0, (speeds[j:j + step], [hist[(i, j)] for i in range(n_torques)])) for j in starts]
+    done = map_blocks(solve_shared_block, [group], jobs, progress=progress, client=client)
+    by = {(i, j): res for j, (per, _) in zip(starts, done) for i, res in enumerate(per)}
+    return [by[(i, int(np.searchsorted(speeds, block[0])))] for i, (block, _) in tasks], sum(f for _, f in done)
