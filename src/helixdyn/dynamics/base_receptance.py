@@ -7,7 +7,7 @@ With x = S_n⁻¹ V and g⁰ = Vᵀ x, Sherman–Morrison gives each torque's re
     g_n = g⁰ / (1 + a_n g⁰),   u_n = x / (1 + a_n g⁰),
 
 so a speed costs max H base solves instead of Σ H sparse LUs over the torques (and the error estimate's coarse
-solutions), each on the short chains V touches (`band`). An a-posteriori check takes the full D_n residual of the
+solutions), each on the short chains V touches (`chain`). An a-posteriori check takes the full D_n residual of the
 Sherman–Morrison answer at the lowest and highest harmonic of each torque at the block's lowest and highest
 speed; a torque that fails it, or whose structure or order differs, is solved by the full sparse solve
 (`sweep_point.receptances`, the reference).
@@ -20,7 +20,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from ..threads import single_blas_thread
-from .band import BandedChain, chains, solve_chains
+from .chain import Chain, chains, solve_chains
 from .parallel import map_blocks
 from .sweep_point import TorqueContext, _block, _dynamic_stiffness, balance, block_reduction, figures, receptances
 
@@ -47,10 +47,11 @@ class SharedSweep:
     common structure and which contexts share it."""
 
     contexts: list
-    chains: list[BandedChain]
+    chains: list[Chain]
     order: float
     shared: set = field(default_factory=set)  # (torque index, slot) of the contexts solved from the base
     full: bool = False  # every context by the full sparse solve (the reference)
+    run_pairs: int = 0  # (harmonic, speed) pairs of the whole run (chooses the chains' kernel)
 
 
 def _same(a: TorqueContext, b: TorqueContext, base_a, base_b) -> bool:
@@ -127,7 +128,7 @@ def solve_shared_block(group: SharedSweep, speeds, history_speeds):
         xs = []
         if H_max:
             w = (np.arange(1, H_max + 1)[None, :] * (group.order * omegas)[:, None]).ravel()
-            xs, _ = solve_chains(group.chains, w, np.repeat(omegas, H_max))
+            xs, _ = solve_chains(group.chains, w, np.repeat(omegas, H_max), solves=group.run_pairs or None)
         out = []
         for i, slots in enumerate(group.contexts):
             solved = []
@@ -161,6 +162,7 @@ def solve_tasks(contexts, tasks, speeds, step, n_torques, receptances, progress,
     if receptances == "full":
         return map_blocks(_block, contexts, tasks, progress=progress, client=client), 0
     group = share(contexts)
+    group.run_pairs = speeds.size * max((contexts[i][j].harmonics for i, j in group.shared), default=0)
     starts = list(range(0, speeds.size, step))
     hist = {(i, j): h for i, (block, h) in tasks for j in [int(np.searchsorted(speeds, block[0]))]}
     jobs = [(0, (speeds[j:j + step], [hist[(i, j)] for i in range(n_torques)])) for j in starts]

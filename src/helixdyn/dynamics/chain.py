@@ -1,0 +1,196 @@
+"""Batched solves of the structure without its mesh: x = S⁻¹ V for many (ω, Ω) at once, on the chains V touches.
+
+Without the mesh the gear train falls apart into short beam chains (each shaft's lateral, axial and torsional
+motion, once round-off entries of the assembly are dropped); a chain is a tree of nodes, and in a
+minimum-degree order its Gaussian elimination fills almost nothing. S(ω, Ω) = K_s − ω² M + i ω (C₀ + Ω G) on a
+chain is factored along that order's static pattern (no pivoting; the pattern, the order and the fill are found
+once), vectorised over the batch of (harmonic, speed) pairs, instead of one sparse LU (~0.2 ms of SuperLU's
+overhead) per harmonic. Every solve is checked by its residual; the few that fail are solved again by a sparse
+LU with partial pivoting. `chain_kernel` holds the same elimination compiled with numba (the ``fast`` extra),
+chosen for long batches.
+
+Only the chains that V touches carry a response to the mesh force; the others are not solved (their rows of
+S⁻¹V are zero).
+"""
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+from scipy.sparse.csgraph import connected_components
+
+from ..errors import InputError
+
+__all__ = ["Chain", "chains", "solve_chains", "RESIDUAL_TOLERANCE", "COMPILED_MIN_SOLVES"]
+
+#: entries of an assembled matrix below this fraction of its largest are its round-off and are dropped (they would
+#: couple the chains; the caller's check against the full D_n guards the drop)
+DROP = 1e-15
+#: a solve whose residual ‖S x − V‖ / ‖V‖ exceeds this is solved again by a sparse LU with pivoting
+RESIDUAL_TOLERANCE = 1e-10
+#: (ω, Ω) pairs of a run from which the compiled kernel (`chain_kernel`) is used when numba is installed: its import
+#: and cached code cost ~1-1.5 s of CPU once per process, and it saves ~0.13 ms a pair on yuan2018 (20 against
+#: 150 µs for its 6 chains); ``HELIXDYN_CHAIN_SOLVER=numpy|compiled`` chooses for every run
+COMPILED_MIN_SOLVES = 10000
+
+
+@dataclass
+class Chain:
+    """One connected chain of S that V touches, in its elimination order: the matrices as COO entries and the
+    static pattern of the elimination (``below[ptr[k]:ptr[k+1]]``: the rows i > k of L's column k, which are
+    also the columns j > k of U's row k: the pattern is symmetric)."""
+
+    rows: np.ndarray  # (m,) positions of the chain's DOFs in the caller's order, in elimination order
+    i: np.ndarray  # (nnz,) COO rows and columns (elimination order)
+    j: np.ndarray
+    K: np.ndarray  # (nnz,) K_s
+    M: np.ndarray
+    C: np.ndarray  # C₀ (structural, bearing damping; no mesh damping)
+    G: np.ndarray  # G per unit pinion speed
+    v: np.ndarray  # (m,) V on the chain
+    ptr: np.ndarray  # (m+1,)
+    below: np.ndarray
+    fill: np.ndarray  # (2, f) entries of L + U outside the pattern of S
+
+    @property
+    def size(self) -> int:
+        return self.rows.size
+
+    @property
+    def operations(self) -> int:
+        """Complex multiply-adds of one factorisation and solve (the FLOP floor's count)."""
+        r = np.diff(self.ptr)
+        return int(np.sum(r * r) + 2 * np.sum(r) + self.i.size)
+
+    def sparse(self, w, omega):
+        """S(w, Ω) of the chain as a CSC matrix (the fallback's and the tests' reference)."""
+        vals = self.K - w * w * self.M + 1j * w * (self.C + omega * self.G)
+        return sp.csc_matrix((vals, (self.i, self.j)), shape=(self.size, self.size))
+
+
+def _dropped(A):
+    A = sp.csr_matrix(A, dtype=float, copy=True)
+    if A.nnz:
+        A.data[np.abs(A.data) <= DROP * np.abs(A.data).max()] = 0.0
+        A.eliminate_zeros()
+    return A
+
+
+def minimum_degree(pattern):
+    """Elimination order of a symmetric sparsity pattern (m × m) by minimum degree, and each pivot's later
+    neighbours in that order (the static pattern of L): (order (m,), [neighbours of the k-th pivot])."""
+    m = pattern.shape[0]
+    coo = sp.coo_matrix(pattern)
+    adj = [set() for _ in range(m)]
+    for a, b in zip(coo.row, coo.col):
+        if a != b:
+            adj[a].add(int(b))
+            adj[b].add(int(a))
+    left = set(range(m))
+    order, later = [], []
+    while left:
+        k = min(left, key=lambda x: (len(adj[x]), x))
+        nb = adj[k]
+        for a in nb:
+            adj[a] |= nb - {a}
+            adj[a].discard(k)
+        order.append(k)
+        later.append(set(nb))
+        left.remove(k)
+        adj[k] = set()
+    return np.array(order, int), later
+
+
+def chains(K, M, C, G, V) -> list[Chain]:
+    """The `Chain` s of S = K − ω² M + iω (C + Ω G) that V touches (sparse n × n matrices, V (n,))."""
+    mats = [_dropped(A) for A in (K, M, C, G)]
+    pattern = sp.csr_matrix(sum(abs(A) for A in mats))
+    count, label = connected_components(pattern, directed=False)
+    V = np.asarray(V, float)
+    out = []
+    for c in np.unique(label[V != 0]):
+        idx = np.flatnonzero(label == c)
+        order, later = minimum_degree(pattern[idx][:, idx])
+        rows = idx[order]
+        position = np.empty(order.size, int)
+        position[order] = np.arange(order.size)
+        below = [np.sort(position[list(s)]) for s in later]
+        ptr = np.concatenate([[0], np.cumsum([b.size for b in below])]).astype(np.int64)
+        local = sp.coo_matrix(pattern[rows][:, rows])
+        vals = [np.asarray(A[rows][:, rows][local.row, local.col]).ravel() for A in mats]
+        filled = np.zeros((rows.size, rows.size), bool)
+        for k, b in enumerate(below):
+            filled[b, k] = filled[k, b] = True
+            filled[np.ix_(b, b)] = True
+        filled[local.row, local.col] = False
+        out.append(Chain(rows, local.row.astype(np.int64), local.col.astype(np.int64), *vals, V[rows].copy(),
+                         ptr, np.concatenate(below).astype(np.int64) if below else np.zeros(0, np.int64),
+                         np.array(np.nonzero(filled), np.int64)))
+    return out
+
+
+def _eliminate(ch: Chain, w, omega):
+    """x (N, m) of the batch by the static elimination, vectorised over the batch (numpy)."""
+    N, m = w.size, ch.size
+    vals = ch.K - (w * w)[:, None] * ch.M + (1j * w)[:, None] * (ch.C + omega[:, None] * ch.G)
+    A = np.zeros((N, m, m), complex)
+    A[:, ch.i, ch.j] = vals
+    y = np.broadcast_to(ch.v.astype(complex), (N, m)).copy()
+    for k in range(m):
+        R = ch.below[ch.ptr[k]:ch.ptr[k + 1]]
+        if R.size:
+            lk = A[:, R, k] / A[:, k, k][:, None]
+            A[:, R[:, None], R[None, :]] -= lk[:, :, None] * A[:, k, R][:, None, :]
+            y[:, R] -= lk * y[:, k:k + 1]
+    for k in range(m - 1, -1, -1):
+        R = ch.below[ch.ptr[k]:ch.ptr[k + 1]]
+        acc = y[:, k] - np.einsum("nj,nj->n", A[:, k, R], y[:, R]) if R.size else y[:, k]
+        y[:, k] = acc / A[:, k, k]
+    r = np.zeros((N, m), complex)
+    np.add.at(r, (slice(None), ch.i), vals * y[:, ch.j])
+    ok = np.linalg.norm(r - ch.v, axis=1) <= RESIDUAL_TOLERANCE * np.linalg.norm(ch.v)
+    return y, ~(ok & np.all(np.isfinite(y), axis=1))
+
+
+def _kernel(solves):
+    choice = os.environ.get("HELIXDYN_CHAIN_SOLVER", "auto").strip() or "auto"
+    if choice not in ("auto", "numpy", "compiled"):
+        raise InputError("HELIXDYN_CHAIN_SOLVER", f"must be auto, numpy or compiled, got {choice!r}")
+    if choice == "numpy" or (choice == "auto" and solves < COMPILED_MIN_SOLVES):
+        return None
+    try:
+        from . import chain_kernel
+    except ImportError:
+        if choice == "compiled":
+            raise InputError("HELIXDYN_CHAIN_SOLVER", "compiled needs numba: pip install 'helixdyn[fast]'") from None
+        return None
+    return chain_kernel
+
+
+def solve_chains(chain_list, w, omega, *, batch=256, solves=None):
+    """x = S⁻¹ V on each chain at frequencies w (N,) and pinion speeds omega (N,) [rad/s]: a list of (N, m)
+    complex arrays, one per chain; every solve checked by its residual (`RESIDUAL_TOLERANCE`), the failures
+    solved again by a sparse LU with partial pivoting. ``solves``: the run's (ω, Ω) pairs (chooses the kernel;
+    default this call's). Returns (list, number of solves redone)."""
+    w = np.asarray(w, float).ravel()
+    omega = np.broadcast_to(np.asarray(omega, float), w.shape).ravel()
+    kernel = _kernel(w.size if solves is None else solves)
+    out, redone = [], 0
+    for ch in chain_list:
+        x = np.empty((w.size, ch.size), complex)
+        if kernel is not None:
+            bad = np.flatnonzero(kernel.solve_chain(ch.i, ch.j, ch.K, ch.M, ch.C, ch.G, ch.v, ch.ptr, ch.below,
+                                                    ch.fill[0], ch.fill[1], w, omega, x, RESIDUAL_TOLERANCE))
+        else:
+            bad = []
+            for a in range(0, w.size, batch):
+                x[a:a + batch], fail = _eliminate(ch, w[a:a + batch], omega[a:a + batch])
+                bad.extend(a + np.flatnonzero(fail))
+        for n in bad:
+            x[n] = spla.splu(ch.sparse(w[n], omega[n]), permc_spec="MMD_AT_PLUS_A").solve(ch.v.astype(complex))
+        redone += len(bad)
+        out.append(x)
+    return out, redone
