@@ -1,6 +1,7 @@
 """Solver figures against their floor and a peer, measured in one run, written to a checked-in measurements file.
 
     python bench/bench_floors.py [--out bench/measurements/<date>.json] [--skip-ross]
+    python bench/bench_floors.py --sweep-rows   # re-measure the Fig. 8 and 31/67 rows into the newest file
 
 Measured in this run, on this machine, at this load (all CPU time, one BLAS thread):
 - the machine's rates: single-thread dgemm [GFLOP/s] (500 × 500) and memory bandwidth [GB/s] (a copy of a 64 MB
@@ -97,7 +98,6 @@ def dynamics_rows(flops, bandwidth):
                          bound=f"sparse LU FLOPs ({work / 1e6:.2f} MFLOP) at dgemm rate",
                          peer=peer_ms, peer_name=f"scipy `spsolve` per harmonic, the same mesh balance (DTE "
                                                  f"harmonics within {peer_diff:.0e})"))
-        lu_per_harmonic = work / H
         N, steps = 256, 4000
         res = [integrate_newmark(s, steps_per_period=N, duration=steps * s.period_time / N).convergence[
             "step_time_us"] for _ in range(3)]
@@ -114,7 +114,7 @@ def dynamics_rows(flops, bandwidth):
     rows.append(solve_ivp_row(s, N, bandwidth_at))
     with single_blas_thread():
         rows.append(floors_sweep.newmark_checked_row(s, flops))
-        rows.append(floors_sweep.fig8_row(flops, lu_per_harmonic))
+        rows.append(floors_sweep.fig8_row(flops))
         rows.append(floors_sweep.pair_row(flops))
     return rows
 
@@ -200,12 +200,37 @@ def ross_rows(flops, bandwidth):
     return rows
 
 
+def sweep_rows():
+    """Replace the Fig. 8 and 31/67 rows of the newest measurements file by a new measurement (their load and
+    date in the row's text); the other rows keep theirs."""
+    from helixdyn.threads import single_blas_thread
+    path = sorted((HERE / "measurements").glob("*.json"))[-1]
+    data = json.loads(path.read_text(encoding="utf-8"))
+    load0 = os.getloadavg()[0]
+    flops, _ = rates()
+    with single_blas_thread():
+        new = {"Fig. 8 map": floors_sweep.fig8_row(flops), "sweep point of a user's": floors_sweep.pair_row(flops)}
+    stamp = (f" [re-measured {datetime.datetime.now(datetime.UTC):%Y-%m-%d %H:%M} UTC at load "
+             f"{load0:.1f}-{os.getloadavg()[0]:.1f}, dgemm {flops / 1e9:.1f} GFLOP/s]")
+    for key, row in new.items():
+        row["what"] += stamp
+        row["floor"] *= flops / (data["dgemm_GFLOPs"] * 1e9)  # the file's rate: one rate per file
+        hit = [i for i, r in enumerate(data["rows"]) if r["what"].startswith(key)]
+        data["rows"][hit[0] if hit else len(data["rows"]):hit[0] + 1 if hit else None] = [row]
+    path.write_text(json.dumps(data, indent=1, ensure_ascii=False) + "\n", encoding="utf-8")
+    print(json.dumps(list(new.values()), indent=1, ensure_ascii=False))
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     today = datetime.datetime.now(datetime.UTC)
     ap.add_argument("--out", type=Path, default=HERE / "measurements" / f"{today:%Y-%m-%d}.json")
     ap.add_argument("--skip-ross", action="store_true")
+    ap.add_argument("--sweep-rows", action="store_true",
+                    help="re-measure only the Fig. 8 map and the 31/67 rows and replace them in the newest file")
     args = ap.parse_args(argv)
+    if args.sweep_rows:
+        return sweep_rows()
     load0 = os.getloadavg()[0]
     flops, bandwidth = rates()
     from helixdyn.threads import single_blas_thread

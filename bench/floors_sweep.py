@@ -3,8 +3,8 @@
 - the harmonic-balance point against a plain scipy implementation of the same solve (peer): one
   `scipy.sparse.linalg.spsolve` of D_n per harmonic (its default ordering), the same mesh balance;
 - the Fig. 8 map (`run_sweep` of yuan2018, 7 torques x 361 speeds, 1 worker, in this process, error estimate
-  on, as `helixdyn sweep` runs it): CPU time; floor: the sparse LU FLOPs of every D_n it factors (the calls
-  counted in the run) at the dgemm rate;
+  on, as `helixdyn sweep` runs it: shared receptances) against the full LU per D_n of the same run (peer); floor:
+  the chains' elimination FLOPs per (ω, Ω) pair and the real balances (counted in the run) at the dgemm rate;
 - a user's z 31/67 pair (built-in ``webbed_wheel``, grade 6, 300 N m, a pinion-revolution cycle) per speed point
   against the paper case per point in the same run (issue #25's target: within 2x), with the harmonic counts;
 - Newmark as ``run_dynamics(solver="newmark")`` runs it (the reduced basis chosen by its a-posteriori check,
@@ -47,45 +47,77 @@ def hb_peer(system, H, measured_ms):
     return 1e3 * min(times), diff
 
 
-def fig8_row(flops, lu_work_per_harmonic):
-    """The Fig. 8 map, 1 worker, error estimate on: CPU [s], the D_n factorisations counted."""
+def _counting(module, name, counter, work):
+    """Wrap ``module.name`` so that each call adds ``work(*args)`` to ``counter[0]``; returns the original."""
+    original = getattr(module, name)
+
+    def counted(*args, **kw):
+        counter[0] += work(*args)
+        return original(*args, **kw)
+
+    setattr(module, name, counted)
+    return original
+
+
+def _balance_flops(ctx, g):
+    """The real (2H+1) LU and solve of `sweep_point.balance` for a block: S × ((2/3) n³ + 2 n²)."""
+    n = 2 * ctx.harmonics + 1
+    return g.shape[0] * (2.0 * n ** 3 / 3 + 2.0 * n * n)
+
+
+def fig8_row(flops):
+    """The Fig. 8 map, 1 worker, error estimate on, as `helixdyn sweep` runs it (shared receptances) against the
+    full sparse LU of every torque's D_n (``receptances="full"``) in the same run: CPU [s] of each, the FLOP floor
+    of the shared path (the chains' elimination per (ω, Ω) pair plus each context's real balance), the largest
+    relative difference of RMS DTE and K_v between the two."""
     from helixdyn.case import load_case
-    from helixdyn.dynamics import sweep_point
+    from helixdyn.dynamics import base_receptance, chain, sweep_point
     from helixdyn.dynamics.sweep import DEFAULT_TORQUES, run_sweep
     from helixdyn.pipeline import run_ltca
     case = load_case("yuan2018")
     run_ltca(case, torques=list(DEFAULT_TORQUES), errors="short")  # the LTCA is not what this row measures
-    count = [0]
-    solve = sweep_point._solve
-
-    def counted(D, b):
-        count[0] += 1
-        return solve(D, b)
-
-    sweep_point._solve = counted
+    run_sweep(case, [1000.0, 1025.0], [100.0], workers=1)  # the coarse LTCA's cache, as a second run finds it
+    pairs, lus, balance = [0], [0], [0.0]
+    kept = [(base_receptance, "solve_chains", _counting(base_receptance, "solve_chains", pairs,
+                                                       lambda chains, w, *a: np.size(w))),
+            (sweep_point, "_solve", _counting(sweep_point, "_solve", lus, lambda *a: 1)),
+            (base_receptance, "balance", _counting(base_receptance, "balance", balance, _balance_flops))]
     try:
         c = time.process_time()
         ds = run_sweep(case, workers=1)
         cpu = time.process_time() - c
+        c = time.process_time()
+        ref = run_sweep(case, workers=1, receptances="full")
+        cpu_full = time.process_time() - c
     finally:
-        sweep_point._solve = solve
-    points = int(ds.sizes["torque"] * ds.sizes["speed"])
-    work = count[0] * lu_work_per_harmonic
+        for module, name, original in kept:
+            setattr(module, name, original)
+    from helixdyn.dynamics.run import operating_point
+    ctx = sweep_point.build_context(operating_point(case, 2500.0, run_ltca(case, torques=[2500.0], errors="short"),
+                                                    speed_rpm=1000.0))
+    ops = sum(c.operations for c in chain.chains(*base_receptance.base_matrices(ctx), ctx.V))
+    diff = max(float(np.max(np.abs(ds[k] - ref[k]) / np.abs(ref[k]))) for k in ("rms_dte", "dynamic_factor"))
+    work = 8.0 * ops * pairs[0] + balance[0]
     return dict(what=f"Fig. 8 map, yuan2018 short-term, {ds.sizes['torque']} torques × {ds.sizes['speed']} speeds, "
-                     f"1 worker, error estimate on (`run_sweep`, LTCA excluded): {count[0]:,} sparse LUs of D_n "
-                     f"({count[0] / points:.0f} per point over the run and its two coarse solutions); "
-                     "target < 3 s (not met)",
+                     f"1 worker, error estimate on (`run_sweep`, LTCA cached): each speed's receptances once for all "
+                     f"torques and coarse solutions ({pairs[0]:,} (ω, Ω) pairs on {ops:,} complex multiply-adds of "
+                     f"chains each), each torque's by Sherman–Morrison, {ds.attrs['receptance_fallbacks']} "
+                     f"fallbacks; RMS DTE and K_v within {diff:.0e} of the full solve; target < 3 s "
+                     f"({'met' if cpu < 3 else 'not met'})",
                 unit="s", measured=cpu, floor=work / flops,
-                bound=f"sparse LU FLOPs ({lu_work_per_harmonic / 1e3:.0f} kFLOP per D_n) × the LUs at dgemm rate",
-                peer=None, peer_name="")
+                bound=f"the chains' eliminations ({8 * ops / 1e3:.0f} kFLOP a pair) and the real balances "
+                      f"({balance[0] / 1e9:.1f} GFLOP) at dgemm rate",
+                peer=cpu_full, peer_name=f"the full sparse LU of every torque's D_n (`receptances='full'`, "
+                                         f"{lus[0]:,} LUs) in the same run")
 
 
 def pair_row(flops):
-    """Per speed point, the 31/67 pair over a pinion revolution against the paper case (both as `build_context`
-    chooses: LU per harmonic or the poles of the first-order form), same run, interleaved."""
+    """Per speed point, the 31/67 pair over a pinion revolution against the paper case, both by the sweep's shared
+    receptances on one torque (the compiled chain kernel, as a whole sweep chooses it), same run, interleaved."""
     from helixdyn.case import load_case
+    from helixdyn.dynamics import base_receptance
     from helixdyn.dynamics.run import operating_point
-    from helixdyn.dynamics.sweep_point import build_context, solve_speeds
+    from helixdyn.dynamics.sweep_point import build_context
     from helixdyn.pipeline import run_ltca
     from helixdyn.threads import single_blas_thread
     ctx = {}
@@ -94,26 +126,32 @@ def pair_row(flops):
         ctx[name] = build_context(operating_point(case, torque, run_ltca(case, torques=[torque], errors=errors),
                                                   speed_rpm=3000.0))
     speeds = {"yuan2018": np.linspace(1000.0, 10000.0, 24), "webbed_wheel": np.linspace(1000.0, 10000.0, 6)}
+    groups = {k: base_receptance.share([(c,)]) for k, c in ctx.items()}
+    for g in groups.values():
+        g.run_pairs = 10 ** 9  # as in a whole sweep: the compiled kernel
     per = {k: [] for k in ctx}
     with single_blas_thread():
+        for k, g in groups.items():
+            base_receptance.solve_shared_block(g, speeds[k][:2], [[]])  # numba loaded and warm
         for _ in range(3):
-            for name, c in ctx.items():
+            for k, g in groups.items():
                 t = time.process_time()
-                solve_speeds(c, speeds[name])
-                per[name].append((time.process_time() - t) / speeds[name].size)
+                base_receptance.solve_shared_block(g, speeds[k], [[]])
+                per[k].append((time.process_time() - t) / speeds[k].size)
     paper, pair = min(per["yuan2018"]), min(per["webbed_wheel"])
-    c = ctx["webbed_wheel"]
-    n2 = 2 * c.n
-    work = 10.0 * n2 ** 3 + 8.0 * c.harmonics * n2 if c.state_space else None
+    c, p = ctx["webbed_wheel"], ctx["yuan2018"]
+
+    def floor(x, group):
+        n = 2 * x.harmonics + 1
+        return x.harmonics * 8.0 * sum(ch.operations for ch in group.chains) + 2.0 * n ** 3 / 3
+    ratio = floor(c, groups["webbed_wheel"]) / floor(p, groups["yuan2018"])
     return dict(what=f"sweep point of a user's z 31/67 pair (`webbed_wheel` grade 6, 300 N m, a pinion revolution: "
-                     f"H = {c.harmonics}, {c.n} free DOF, {'poles' if c.state_space else 'LU per harmonic'}) "
-                     f"against the paper case's point (H = {ctx['yuan2018'].harmonics}, {ctx['yuan2018'].n} DOF) in "
-                     f"the same run: {pair / paper:.1f}× per point, harmonic count "
-                     f"{c.harmonics / ctx['yuan2018'].harmonics:.1f}×; target within 2× (not met)",
-                unit="ms", measured=1e3 * pair,
-                floor=1e3 * (work if work is not None else c.harmonics * 8.0 * c.n ** 2) / flops,
-                bound="first-order eigendecomposition (≈ 10 (2n)³) + the pole sums at dgemm rate" if work is not None
-                else "a dense n² per harmonic at dgemm rate",
+                     f"H = {c.harmonics}, {c.n} free DOF) against the paper case's point (H = {p.harmonics}, "
+                     f"{p.n} DOF), both by the shared receptances, same run: {pair / paper:.1f}× per point, harmonic "
+                     f"count {c.harmonics / p.harmonics:.1f}×, floor {ratio:.0f}×; target within 2× "
+                     f"({'met' if pair <= 2 * paper else 'not met'})",
+                unit="ms", measured=1e3 * pair, floor=1e3 * floor(c, groups["webbed_wheel"]) / flops,
+                bound="the chains' eliminations per harmonic + the dense real (2H+1) balance at dgemm rate",
                 peer=1e3 * paper, peer_name="the paper case's point")
 
 

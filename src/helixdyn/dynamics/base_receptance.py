@@ -22,7 +22,7 @@ import scipy.sparse as sp
 from ..threads import single_blas_thread
 from .chain import Chain, chains, solve_chains
 from .parallel import map_blocks
-from .sweep_point import TorqueContext, _block, _dynamic_stiffness, balance, block_reduction, figures, receptances
+from .sweep_point import TorqueContext, _block, balance, block_reduction, figures, receptances
 
 __all__ = ["SharedSweep", "share", "solve_shared_block", "solve_tasks", "CHECK_TOLERANCE"]
 
@@ -104,15 +104,19 @@ def _from_base(group: SharedSweep, ctx: TorqueContext, omegas, xs, H_max):
 
 def _check(group, ctx, omegas, den, xh, w) -> float:
     """Largest full residual ‖D_n u_n − V‖ / ‖V‖ at the block's lowest and highest speed, harmonics 1 and H."""
+    probes = [(i, h) for i in sorted({0, omegas.size - 1}) for h in sorted({0, ctx.harmonics - 1})]
+    wp = np.array([w[i, h] for i, h in probes])[:, None]
+    om = np.array([omegas[i] for i, _ in probes])[:, None]
+    values = ctx.k_data - (wp * wp) * ctx.m_data + (1j * wp) * (ctx.c_data + om * ctx.g_data)
+    D = sp.csc_matrix((values[0], ctx.indices, ctx.indptr), shape=(ctx.n, ctx.n))
     worst = 0.0
     nv = np.linalg.norm(ctx.V)
-    for i in {0, omegas.size - 1}:
-        for h in {0, ctx.harmonics - 1}:
-            u = np.zeros(ctx.n, complex)
-            for x, ch in zip(xh, group.chains):
-                u[ch.rows] = x[i, h] / den[i, h]
-            r = _dynamic_stiffness(ctx, w[i, h], omegas[i]) @ u - ctx.V
-            worst = max(worst, float(np.linalg.norm(r) / nv))
+    for p, (i, h) in enumerate(probes):
+        u = np.zeros(ctx.n, complex)
+        for x, ch in zip(xh, group.chains):
+            u[ch.rows] = x[i, h] / den[i, h]
+        D.data = values[p]
+        worst = max(worst, float(np.linalg.norm(D @ u - ctx.V) / nv))
     return worst
 
 
