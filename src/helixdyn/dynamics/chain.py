@@ -57,6 +57,7 @@ class Chain:
 
     @property
     def size(self) -> int:
+        """m, the chain's DOFs."""
         return self.rows.size
 
     @property
