@@ -1,7 +1,7 @@
 """Solver figures against their floor and a peer, measured in one run, written to a checked-in measurements file.
 
     python bench/bench_floors.py [--out bench/measurements/<date>.json] [--skip-ross]
-    python bench/bench_floors.py --sweep-rows   # re-measure the Fig. 8 and 31/67 rows into the newest file
+    python bench/bench_floors.py --sweep-rows [fig8,pair]   # re-measure these rows into the newest file
 
 Measured in this run, on this machine, at this load (all CPU time, one BLAS thread):
 - the machine's rates: single-thread dgemm [GFLOP/s] (500 × 500) and memory bandwidth [GB/s] (a copy of a 64 MB
@@ -200,7 +200,7 @@ def ross_rows(flops, bandwidth):
     return rows
 
 
-def sweep_rows():
+def sweep_rows(which=("fig8", "pair")):
     """Replace the Fig. 8 and 31/67 rows of the newest measurements file by a new measurement (their load and
     date in the row's text); the other rows keep theirs."""
     from helixdyn.threads import single_blas_thread
@@ -209,7 +209,9 @@ def sweep_rows():
     load0 = os.getloadavg()[0]
     flops, _ = rates()
     with single_blas_thread():
-        new = {"Fig. 8 map": floors_sweep.fig8_row(flops), "sweep point of a user's": floors_sweep.pair_row(flops)}
+        new = {key: row(flops) for name, key, row in (("fig8", "Fig. 8 map", floors_sweep.fig8_row),
+                                                      ("pair", "sweep point of a user's", floors_sweep.pair_row))
+               if name in which}
     stamp = (f" [re-measured {datetime.datetime.now(datetime.UTC):%Y-%m-%d %H:%M} UTC at load "
              f"{load0:.1f}-{os.getloadavg()[0]:.1f}, dgemm {flops / 1e9:.1f} GFLOP/s]")
     for key, row in new.items():
@@ -226,11 +228,11 @@ def main(argv=None):
     today = datetime.datetime.now(datetime.UTC)
     ap.add_argument("--out", type=Path, default=HERE / "measurements" / f"{today:%Y-%m-%d}.json")
     ap.add_argument("--skip-ross", action="store_true")
-    ap.add_argument("--sweep-rows", action="store_true",
-                    help="re-measure only the Fig. 8 map and the 31/67 rows and replace them in the newest file")
+    ap.add_argument("--sweep-rows", nargs="?", const="fig8,pair", default=None,
+                    help="re-measure only these rows (fig8, pair; default both) and replace them in the newest file")
     args = ap.parse_args(argv)
     if args.sweep_rows:
-        return sweep_rows()
+        return sweep_rows(args.sweep_rows.split(","))
     load0 = os.getloadavg()[0]
     flops, bandwidth = rates()
     from helixdyn.threads import single_blas_thread

@@ -141,9 +141,12 @@ def pair_row(flops):
     paper, pair = min(per["yuan2018"]), min(per["webbed_wheel"])
     c, p = ctx["webbed_wheel"], ctx["yuan2018"]
 
-    def floor(x, group):
+    from helixdyn.dynamics.mesh_balance import SWEEP_DENSE_HARMONICS
+
+    def floor(x, group):  # the balance's dense LU only where the sweep solves it densely (else iterative, O(H log H))
         n = 2 * x.harmonics + 1
-        return x.harmonics * 8.0 * sum(ch.operations for ch in group.chains) + 2.0 * n ** 3 / 3
+        dense = 2.0 * n ** 3 / 3 if x.harmonics <= SWEEP_DENSE_HARMONICS else 0.0
+        return x.harmonics * 8.0 * sum(ch.operations for ch in group.chains) + dense
     ratio = floor(c, groups["webbed_wheel"]) / floor(p, groups["yuan2018"])
     return dict(what=f"sweep point of a user's z 31/67 pair (`webbed_wheel` grade 6, 300 N m, a pinion revolution: "
                      f"H = {c.harmonics}, {c.n} free DOF) against the paper case's point (H = {p.harmonics}, "
@@ -151,7 +154,8 @@ def pair_row(flops):
                      f"count {c.harmonics / p.harmonics:.1f}×, floor {ratio:.0f}×; target within 2× "
                      f"({'met' if pair <= 2 * paper else 'not met'})",
                 unit="ms", measured=1e3 * pair, floor=1e3 * floor(c, groups["webbed_wheel"]) / flops,
-                bound="the chains' eliminations per harmonic + the dense real (2H+1) balance at dgemm rate",
+                bound="the chains' eliminations per harmonic (+ the real (2H+1) balance's LU where dense) at dgemm "
+                      "rate",
                 peer=1e3 * paper, peer_name="the paper case's point")
 
 
