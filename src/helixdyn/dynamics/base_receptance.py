@@ -24,7 +24,7 @@ from .chain import Chain, chains, solve_chains
 from .parallel import map_blocks
 from .sweep_point import TorqueContext, _block, balance, block_reduction, figures, receptances
 
-__all__ = ["SharedSweep", "share", "solve_shared_block", "solve_tasks", "CHECK_TOLERANCE"]
+__all__ = ["SharedSweep", "share", "solve_shared_block", "solve_tasks", "mesh_receptances", "CHECK_TOLERANCE"]
 
 #: largest ‖D_n u_n − V‖ / ‖V‖ of a Sherman–Morrison answer the check lets through (as the full solve's own check)
 CHECK_TOLERANCE = 1e-10
@@ -151,6 +151,7 @@ def solve_shared_block(group: SharedSweep, speeds, history_speeds):
                     pair = receptances(ctx, omegas, block_reduction(ctx, speeds))
                 delta, r = balance(ctx, pair[0])
                 solved.append((figures(ctx, delta, r, pair[1], omegas * ctx.order), ctx))
+                solved[-1][0][0]["mesh_receptance"] = pair[0][:, 1:]
             (o, acc, dte, W), _ = solved[0]
             hist = {float(x) for x in history_speeds[i]}
             histories = {float(s): (dte[k], W[k]) for k, s in enumerate(speeds) if float(s) in hist}
@@ -173,3 +174,14 @@ def solve_tasks(contexts, tasks, speeds, step, n_torques, receptances, progress,
     done = map_blocks(solve_shared_block, [group], jobs, progress=progress, client=client)
     by = {(i, j): res for j, (per, _) in zip(starts, done) for i, res in enumerate(per)}
     return [by[(i, int(np.searchsorted(speeds, block[0])))] for i, (block, _) in tasks], sum(f for _, f in done)
+
+
+def mesh_receptances(nt, speeds, tasks, results):
+    """Each torque's receptances Vᵀ D_n⁻¹ V (torque, speed, n = 1..H) [m/N] as the blocks solved them (NaN past a
+    torque's H): the mean system's, which `peak_prediction.mean_response` takes instead of its own solve."""
+    H = max(out["mesh_receptance"].shape[1] for out, *_ in results)
+    rec = np.full((nt, speeds.size, H), np.nan, complex)
+    pos = {float(s): j for j, s in enumerate(speeds)}
+    for (i, (block, _)), (out, *_) in zip(tasks, results):
+        rec[i, [pos[float(s)] for s in block], :out["mesh_receptance"].shape[1]] = out["mesh_receptance"]
+    return rec

@@ -18,9 +18,11 @@ product over the background of the other harmonics, not the share alone — a we
 order makes a peak that a threshold on the share misses (yuan2018's peak near 7500 r/min: the half order on a
 forward-whirl branch near 1250 Hz of mesh share about 0.01, docs/sweep.md).
 
-The solve is on a Ritz basis: the modes of (K̄, M) below ``MODE_MARGIN`` × the highest excitation frequency of
-the sweep plus the static shape K̄⁻¹V (which carries the quasi-static part of the modes left out), projected, so
-each speed costs a few small dense solves; the gyroscopic term follows the speed. Every harmonic of g up to
+A linear sweep's D_j is exactly this mean system's, so its receptances Vᵀ D_j⁻¹ V give d_j with no solve of
+its own (``mean_response(..., receptances)``: exact, no modal truncation). Otherwise the solve is on a Ritz
+basis: the modes of (K̄, M) below ``MODE_MARGIN`` × the highest excitation frequency of the sweep plus the static
+shape K̄⁻¹V (which carries the quasi-static part of the modes left out), projected, so each speed costs a few small
+dense solves; the gyroscopic term follows the speed. Every harmonic of g up to
 order ``HIGHEST_ORDER`` = 4 is kept. What the prediction leaves out is the parametric coupling κ Vᵀx
 (the side-band and parametric resonances of the periodic system).
 
@@ -109,14 +111,18 @@ def _basis(op, top_frequency):
     return np.column_stack([phi, static]), f[keep], keep.sum()
 
 
-def mean_response(op, speeds_rpm, pinion_teeth):
+def mean_response(op, speeds_rpm, pinion_teeth, receptances=None):
     """The mean system's DTE over ``speeds_rpm`` at one torque (module doc).
+
+    ``receptances`` (n_speed, H) [m/N]: the sweep's Vᵀ D_n⁻¹ V at these speeds (harmonic n = j of the excitation
+    cycle; D_n is the mean system's dynamic stiffness, so d_j = Vᵀ D_j⁻¹ V g_j exactly, without the Ritz basis).
+    Used where it holds every harmonic up to ``HIGHEST_ORDER``; else the Ritz basis is solved.
 
     Returns
     -------
     dict
         ``rms`` (n_speed,) [m], ``orders`` (n_order,) the orders h of f_m kept, ``amplitude`` (n_speed, n_order)
-        [m] the |d_j|, ``modes`` the number of modes in the basis.
+        [m] the |d_j|, ``modes`` the number of modes in the basis (0: from ``receptances``).
     """
     s = op["system"]
     speeds = np.asarray(speeds_rpm, float)
@@ -125,6 +131,10 @@ def mean_response(op, speeds_rpm, pinion_teeth):
     j = np.arange(1, g.size + 1)
     j = j[j / round(periods) <= HIGHEST_ORDER + 1e-9]
     orders = j / round(periods)
+    if receptances is not None and receptances.shape[1] >= j.max() and np.all(np.isfinite(receptances[:, j - 1])):
+        amplitude = np.abs(receptances[:, j - 1] * g[j - 1])
+        return {"rms": np.sqrt(0.5 * (amplitude ** 2).sum(axis=1)), "orders": orders, "amplitude": amplitude,
+                "modes": 0}
     top = MODE_MARGIN * orders.max() * pinion_teeth * speeds.max() / 60.0
     Q, freqs, m = _basis(op, top)
     Mr, Kr = Q.T @ (s.M @ Q), Q.T @ (s.K_mean @ Q)

@@ -201,7 +201,7 @@ def crossings_on_branches(speeds_rpm, frequencies, shares, pinion_teeth, harmoni
     return out, out_share
 
 
-def add_resonances(ds, ops, threshold=None, harmonics=None, coarse_stiffness=None):
+def add_resonances(ds, ops, threshold=None, harmonics=None, coarse_stiffness=None, receptances=None):
     """Natural frequencies, mesh strain-energy shares and predicted resonance speeds per torque, in place.
 
     Adds ``natural_frequency`` (torque, mode) [Hz] and ``mesh_energy`` (non-rotating modes, as ``helixdyn
@@ -214,7 +214,8 @@ def add_resonances(ds, ops, threshold=None, harmonics=None, coarse_stiffness=Non
     solutions a and b (`accuracy`) — also ``resonance_speed_error`` [rpm]: a branch's frequency moves as
     k̄^(share/2) (the share is d ln ω²/d ln k̄), so the LTCA's resolution moves the speed by
     n · share/2 · (|k̄ − k̄_a| + |k̄_a − k̄_b|)/k̄; plus the Campbell interpolation, |n − n_2|/3 with n_2 the crossing
-    on every other grid speed (linear interpolation: second order).
+    on every other grid speed (linear interpolation: second order). ``receptances`` (torque, speed, n) [m/N]: the
+    sweep's Vᵀ D_n⁻¹ V, from which the predicted peaks are taken (`peak_prediction.mean_response`).
     """
     threshold = SHARE_THRESHOLD if threshold is None else threshold
     harmonics = orders(ds.attrs.get("excitation_mesh_periods", 1)) if harmonics is None else tuple(harmonics)
@@ -264,7 +265,7 @@ def add_resonances(ds, ops, threshold=None, harmonics=None, coarse_stiffness=Non
                         "description": f"predicted resonance speed (branches with mesh strain-energy share >= "
                                      f"{threshold:g}, inside the swept range)"})
     ds.attrs["mesh_energy_threshold"] = float(threshold)
-    add_predicted_peaks(ds, ops, grid, cf, cs)
+    add_predicted_peaks(ds, ops, grid, cf, cs, receptances)
     if coarse_stiffness is not None:
         k = np.array([op["system"].mean_stiffness for op in ops])
         ka, kb = (np.array([c[j] if c[j] is not None else np.nan for c in coarse_stiffness]) for j in (0, 1))
@@ -280,7 +281,7 @@ def add_resonances(ds, ops, threshold=None, harmonics=None, coarse_stiffness=Non
     return ds
 
 
-def add_predicted_peaks(ds, ops, grid, campbell_frequency, campbell_share):
+def add_predicted_peaks(ds, ops, grid, campbell_frequency, campbell_share, receptances=None):
     """The predicted peaks of `peak_prediction` per torque, in place: ``predicted_rms_dte`` (torque, speed) [m]
     and per predicted peak (torque, predicted_peak; NaN-padded) its ``predicted_peak_speed`` [rpm],
     ``predicted_peak_height`` [m], ``predicted_peak_order`` h, ``predicted_peak_frequency`` h·f_m [Hz] and the
@@ -293,7 +294,7 @@ def add_predicted_peaks(ds, ops, grid, campbell_frequency, campbell_share):
     from ..threads import single_blas_thread
     for i, op in enumerate(ops):
         with single_blas_thread():  # many small dense solves: a second BLAS thread only costs
-            r = mean_response(op, speeds, z1)
+            r = mean_response(op, speeds, z1, None if receptances is None else receptances[i])
         curves.append(r["rms"])
         rows = []
         for n, height, h in predicted_peaks(speeds, r, PROMINENCE):

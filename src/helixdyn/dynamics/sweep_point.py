@@ -302,8 +302,9 @@ def _solve(D, b):
 
 
 def solve_speeds(ctx: TorqueContext, speeds_rpm, history_speeds=()):
-    """The steady state at each speed of a block, batched over the speeds: (scalars dict of arrays,
-    acc (n_s, n_b, 3), histories {speed: (dte, mesh_force)})."""
+    """The steady state at each speed of a block, batched over the speeds: (scalars dict of arrays, with the
+    receptances ``mesh_receptance`` (n_s, H) Vᵀ D_n⁻¹ V [m/N], acc (n_s, n_b, 3), histories {speed: (dte,
+    mesh_force)})."""
     speeds = np.asarray(speeds_rpm, float).ravel()
     omegas = speeds * 2.0 * np.pi / 60.0
     with single_blas_thread():
@@ -311,6 +312,7 @@ def solve_speeds(ctx: TorqueContext, speeds_rpm, history_speeds=()):
         g, U = receptances(ctx, omegas, red)
         delta, r = balance(ctx, g)
         out, acc, dte, W = figures(ctx, delta, r, U, omegas * ctx.order)
+    out["mesh_receptance"] = g[:, 1:]
     hist = set(float(x) for x in history_speeds)
     histories = {float(s): (dte[i], W[i]) for i, s in enumerate(speeds) if float(s) in hist}
     return out, acc, histories
