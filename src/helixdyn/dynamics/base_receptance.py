@@ -94,10 +94,10 @@ def _from_base(group: SharedSweep, ctx: TorqueContext, omegas, xs, H_max):
     rows = ctx.out_dofs.ravel()
     flat = U[:, 1:].reshape(S, H, -1)
     for x, ch in zip(xh, group.chains):
-        where = {int(r): k for k, r in enumerate(ch.rows)}
-        for k, r in enumerate(rows):
-            if int(r) in where:
-                flat[:, :, k] = x[:, :, where[int(r)]] / den
+        order = np.argsort(ch.rows)
+        at = np.minimum(np.searchsorted(ch.rows[order], rows), ch.rows.size - 1)
+        hit = ch.rows[order][at] == rows
+        flat[:, :, hit] = x[:, :, order[at[hit]]] / den[:, :, None]
     U[:, 1:] = flat.reshape(U[:, 1:].shape)
     return g, U, den, xh, w
 
