@@ -24,7 +24,7 @@ from .chain import Chain, chains, solve_chains
 from .parallel import map_blocks
 from .sweep_point import TorqueContext, _block, balance, block_reduction, figures, receptances
 
-__all__ = ["SharedSweep", "share", "solve_shared_block", "solve_tasks", "mesh_receptances", "CHECK_TOLERANCE"]
+__all__ = ["SharedSweep", "share", "solve_shared_block", "solve_tasks", "sweep_receptances", "CHECK_TOLERANCE"]
 
 #: largest ‖D_n u_n − V‖ / ‖V‖ of a Sherman–Morrison answer the check lets through (as the full solve's own check)
 CHECK_TOLERANCE = 1e-10
@@ -176,7 +176,7 @@ def solve_tasks(contexts, tasks, speeds, step, n_torques, receptances, progress,
     return [by[(i, int(np.searchsorted(speeds, block[0])))] for i, (block, _) in tasks], sum(f for _, f in done)
 
 
-def mesh_receptances(nt, speeds, tasks, results):
+def sweep_receptances(nt, speeds, tasks, results):
     """Each torque's receptances Vᵀ D_n⁻¹ V (torque, speed, n = 1..H) [m/N] as the blocks solved them (NaN past a
     torque's H): the mean system's, which `peak_prediction.mean_response` takes instead of its own solve."""
     H = max(out["mesh_receptance"].shape[1] for out, *_ in results)

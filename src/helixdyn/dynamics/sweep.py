@@ -248,7 +248,7 @@ def _sweep_linear(case, speeds, torques, es, ltca, harmonics, samples_per_mesh, 
             block = speeds[j:j + step]
             tasks.append((i, (block, [h for h in hist if np.any(block == h)])))
     t_solve = _time.perf_counter()
-    from .base_receptance import mesh_receptances, solve_tasks
+    from .base_receptance import solve_tasks, sweep_receptances
     results, fallbacks = solve_tasks(contexts, tasks, speeds, step, len(torques), receptances, progress, client)
     solve_seconds = _time.perf_counter() - t_solve
     ds = _assemble(case, ltca, es, torques, speeds, [c[0] for c in contexts], ops, tasks, results, hist)
@@ -267,7 +267,7 @@ def _sweep_linear(case, speeds, torques, es, ltca, harmonics, samples_per_mesh, 
         from .resonance import add_resonances
         kbar = [tuple(None if c is None else c["system"].mean_stiffness for c in pair) for pair in coarse]
         add_resonances(ds, ops, coarse_stiffness=kbar if error_estimate else None,
-                       receptances=mesh_receptances(len(torques), speeds, tasks, results))
+                       receptances=sweep_receptances(len(torques), speeds, tasks, results))
     ds.attrs.update({"ltca_seconds": ltca_seconds, "setup_seconds": setup_seconds, "solve_seconds": solve_seconds,
                      "workers": worker_count(client, workers),
                      "scheduler": str(scheduler) if scheduler is not None else "",
