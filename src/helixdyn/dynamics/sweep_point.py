@@ -166,7 +166,7 @@ def solve_speed(ctx: TorqueContext, speed_rpm: float, *, history=False):
         ``history``, ``dte`` and ``mesh_force`` over one period at ``ctx.angle_samples``.
     """
     out, acc, histories = solve_speeds(ctx, [speed_rpm], [speed_rpm] if history else ())
-    res = {k: float(v[0]) for k, v in out.items()}
+    res = {k: float(out[k][0]) for k in QUANTITIES}
     res["bearing_acceleration_rms"] = acc[0]
     if history:
         res["dte"], res["mesh_force"] = histories[float(speed_rpm)]
