@@ -14,8 +14,8 @@ a (2H+1) complex system (`mesh_balance`: dense up to a few hundred harmonics, it
 beyond, so that a hunting cycle of thousands of mesh periods fits in memory); then every DOF follows as
 X_n = D_0⁺F δ_{n0} − u_n r_n. For the truncated excitation series this is the exact periodic solution up to
 the retained harmonics H of δ: the only error is the truncation of δ (reported as the relative size of the last
-harmonic). D_n is factored once per harmonic
-(sparse LU, one right-hand side each: the receptance to the mesh vector). D_0 = K̄ is singular on the rigid
+harmonic). D_n is solved once per harmonic
+(one right-hand side each: the receptance to the mesh vector; `mesh_receptances`). D_0 = K̄ is singular on the rigid
 modes of a free gear train; it is solved on a gauge and the mean displacement is returned M-orthogonal to them.
 """
 from __future__ import annotations
@@ -49,10 +49,12 @@ def _aligned(mats):
 def mesh_receptances(system, harmonics, frequency=None, *, low_rank=True):
     """u_n = D_n⁻¹ V (n = 0..H, free DOFs) and g_n = Vᵀ u_n, with D_0 solved on the rigid-mode gauge.
 
-    D_n = K̄ − (nω₀)² M + i nω₀ C_t is factored by sparse LU on one bandwidth-reducing ordering. When the
-    system's damping has a low-rank part (``DynamicSystem.low_rank_damping``: C = C_s + U diag(c) Uᵀ, modal
-    structural damping, which fills C), only the sparse part S_n = K̄ − (nω₀)² M + i nω₀ (C_s + c_m V Vᵀ) is
-    factored and the rank-r term is added by the Woodbury identity with A = i nω₀ diag(c):
+    D_n = K̄ − (nω₀)² M + i nω₀ C_t is solved on its chains that V touches (`chain`: one static minimum-degree
+    elimination set up once per system and kept on it, every solve checked by its residual, a sparse LU with
+    pivoting where that fails). When the system's damping has a low-rank part (``DynamicSystem.low_rank_damping``:
+    C = C_s + U diag(c) Uᵀ, modal structural damping, which fills C), only the sparse part
+    S_n = K̄ − (nω₀)² M + i nω₀ (C_s + c_m V Vᵀ) is factored (sparse LU on one bandwidth-reducing ordering) and
+    the rank-r term is added by the Woodbury identity with A = i nω₀ diag(c):
 
         D_n⁻¹ V = x − Y A (I + Uᵀ Y A)⁻¹ Uᵀ x,   x = S_n⁻¹ V,  Y = S_n⁻¹ U   (an r × r solve).
 
@@ -78,11 +80,15 @@ def mesh_receptances(system, harmonics, frequency=None, *, low_rank=True):
     w0 = s.fundamental if frequency is None else float(frequency)
     H = int(harmonics)
     n = s.n_free
-    static = s.gauged_solver()
+    static = s.__dict__.get("_gauged_solver")  # K̄ on the gauge, factored once per system
+    if static is None:
+        static = s.__dict__["_gauged_solver"] = s.gauged_solver()
     u = np.zeros((H + 1, n), complex)
     u[0] = static.solve(s.V)
     worst = 0.0
-    if H:
+    if H and s.low_rank_damping is None:
+        u[1:], worst = _chain_receptances(s, np.arange(1, H + 1) * w0)
+    elif H:
         from scipy.sparse.csgraph import reverse_cuthill_mckee
         K, M, C = s.K_mean, s.M, s.C_total
         U = c = None
@@ -132,6 +138,26 @@ def mesh_receptances(system, harmonics, frequency=None, *, low_rank=True):
                 worst = max(worst, float(res))
                 u[h, p] = x
     return u, u @ s.V, static, worst
+
+
+def _chain_receptances(s, w):
+    """u_n = D_n⁻¹ V (H, n_free) at the frequencies w (H,) on the chains of D_n that V touches (`chain`: a static
+    elimination order set up once per system, kept on it), and the largest full residual ‖D_n u_n − V‖ / ‖V‖."""
+    from .chain import chains, solve_chains
+    found = s.__dict__.get("_receptance_chains")
+    if found is None:
+        K, M, C = s.K_mean.tocsr(), s.M.tocsr(), s.C_total.tocsr()
+        G = s.G if s.G is not None else sp.csr_matrix(M.shape)
+        found = chains(K.tocsc(), M.tocsc(), (C - s.speed * G).tocsc(), G.tocsc(), s.V), K, M, C
+        s.__dict__["_receptance_chains"] = found
+    chain_list, K, M, C = found
+    xs, _ = solve_chains(chain_list, w, s.speed)
+    u = np.zeros((w.size, s.n_free), complex)
+    for x, ch in zip(xs, chain_list):
+        u[:, ch.rows] = x
+    ut = u.T
+    r = K @ ut - (M @ ut) * (w * w) + (C @ ut) * (1j * w) - s.V[:, None]
+    return u, float(np.max(np.linalg.norm(r, axis=0)) / np.linalg.norm(s.V))
 
 
 def solve_harmonic_balance(system, harmonics=None, samples_per_period=None, stability=True) -> PeriodicResponse:
