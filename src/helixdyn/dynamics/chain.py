@@ -15,6 +15,7 @@ S⁻¹V are zero).
 from __future__ import annotations
 
 import os
+import sys
 from dataclasses import dataclass
 
 import numpy as np
@@ -32,8 +33,9 @@ DROP = 1e-15
 #: a solve whose residual ‖S x − V‖ / ‖V‖ exceeds this is solved again by a sparse LU with pivoting
 RESIDUAL_TOLERANCE = 1e-10
 #: (ω, Ω) pairs of a run from which the compiled kernel (`chain_kernel`) is used when numba is installed: its import
-#: and cached code cost ~1-1.5 s of CPU once per process, and it saves ~0.13 ms a pair on yuan2018 (20 against
-#: 150 µs for its 6 chains); ``HELIXDYN_CHAIN_SOLVER=numpy|compiled`` chooses for every run
+#: and cached code cost ~0.6 s of CPU once per process (measured unprofiled: import 0.25 s, cache load 0.3 s), and
+#: it saves ~0.13 ms a pair on yuan2018 (20 against 150 µs for its 6 chains); once loaded it is used for any count;
+#: ``HELIXDYN_CHAIN_SOLVER=numpy|compiled`` chooses for every run
 COMPILED_MIN_SOLVES = 10000
 
 
@@ -160,7 +162,8 @@ def _kernel(solves):
     choice = os.environ.get("HELIXDYN_CHAIN_SOLVER", "auto").strip() or "auto"
     if choice not in ("auto", "numpy", "compiled"):
         raise InputError("HELIXDYN_CHAIN_SOLVER", f"must be auto, numpy or compiled, got {choice!r}")
-    if choice == "numpy" or (choice == "auto" and solves < COMPILED_MIN_SOLVES):
+    loaded = __name__.rsplit(".", 1)[0] + ".chain_kernel" in sys.modules  # its cost already paid in this process
+    if choice == "numpy" or (choice == "auto" and solves < COMPILED_MIN_SOLVES and not loaded):
         return None
     try:
         from . import chain_kernel

@@ -1,0 +1,22 @@
+"""The harmonic-balance point's receptances on the chains of D_n (`harmonic_balance.mesh_receptances`) against a
+sparse LU of every D_n (the reference), the chains kept on the system."""
+import numpy as np
+import scipy.sparse.linalg as spla
+
+from helixdyn.dynamics.harmonic_balance import mesh_receptances
+
+
+def test_chain_receptances_equal_a_sparse_lu_per_harmonic(ops):
+    s = ops[2500.0]["system"].with_speed(5000.0)
+    H = s.mesh.response_harmonics()
+    u, g, _, residual = mesh_receptances(s, H)
+    K, M, C = s.K_mean.tocsc(), s.M.tocsc(), s.C_total.tocsc()
+    w = np.arange(1, H + 1) * s.fundamental
+    ref = np.array([spla.spsolve((K - x * x * M + 1j * x * C).tocsc(), s.V.astype(complex)) for x in w])
+    assert np.max(np.abs(u[1:] - ref)) / np.max(np.abs(ref)) <= 1e-10
+    assert np.max(np.abs(g[1:] - ref @ s.V) / np.abs(ref @ s.V)) <= 1e-10
+    assert residual <= 1e-10
+    kept = s.__dict__["_receptance_chains"]
+    mesh_receptances(s, H)
+    assert s.__dict__["_receptance_chains"] is kept  # set up once per system
+    assert "_receptance_chains" not in s.with_speed(6000.0).__dict__
