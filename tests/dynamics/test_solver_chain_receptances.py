@@ -1,12 +1,18 @@
 """The harmonic-balance point's receptances on the chains of D_n (`harmonic_balance.mesh_receptances`) against a
 sparse LU of every D_n (the reference), the chains kept on the system."""
 import numpy as np
+import pytest
 import scipy.sparse.linalg as spla
 
 from helixdyn.dynamics.harmonic_balance import mesh_receptances
 
 
-def test_chain_receptances_equal_a_sparse_lu_per_harmonic(ops):
+@pytest.mark.parametrize("solver", ["compiled", "numpy"])
+def test_chain_receptances_equal_a_sparse_lu_per_harmonic(ops, solver, monkeypatch):
+    """compiled: on the chains (set up once per system); numpy: the sparse LU per harmonic."""
+    if solver == "compiled":
+        pytest.importorskip("numba")
+    monkeypatch.setenv("HELIXDYN_CHAIN_SOLVER", solver)
     s = ops[2500.0]["system"].with_speed(5000.0)
     H = s.mesh.response_harmonics()
     u, g, _, residual = mesh_receptances(s, H)
@@ -16,6 +22,9 @@ def test_chain_receptances_equal_a_sparse_lu_per_harmonic(ops):
     assert np.max(np.abs(u[1:] - ref)) / np.max(np.abs(ref)) <= 1e-10
     assert np.max(np.abs(g[1:] - ref @ s.V) / np.abs(ref @ s.V)) <= 1e-10
     assert residual <= 1e-10
+    if solver == "numpy":
+        assert "_receptance_chains" not in s.__dict__
+        return
     kept = s.__dict__["_receptance_chains"]
     mesh_receptances(s, H)
     assert s.__dict__["_receptance_chains"] is kept  # set up once per system

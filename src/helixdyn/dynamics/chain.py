@@ -174,6 +174,11 @@ def _kernel(solves):
     return chain_kernel
 
 
+def compiled(solves) -> bool:
+    """Whether `solve_chains` takes the compiled kernel for a run of ``solves`` (ω, Ω) pairs."""
+    return _kernel(solves) is not None
+
+
 def solve_chains(chain_list, w, omega, *, batch=256, solves=None):
     """x = S⁻¹ V on each chain at frequencies w (N,) and pinion speeds omega (N,) [rad/s]: a list of (N, m)
     complex arrays, one per chain; every solve checked by its residual (`RESIDUAL_TOLERANCE`), the failures

@@ -49,12 +49,13 @@ def _aligned(mats):
 def mesh_receptances(system, harmonics, frequency=None, *, low_rank=True):
     """u_n = D_n⁻¹ V (n = 0..H, free DOFs) and g_n = Vᵀ u_n, with D_0 solved on the rigid-mode gauge.
 
-    D_n = K̄ − (nω₀)² M + i nω₀ C_t is solved on its chains that V touches (`chain`: one static minimum-degree
+    D_n = K̄ − (nω₀)² M + i nω₀ C_t is solved on its chains that V touches where the compiled chain kernel is
+    chosen (`chain.compiled`: numba loaded or ``HELIXDYN_CHAIN_SOLVER=compiled``; one static minimum-degree
     elimination set up once per system and kept on it, every solve checked by its residual, a sparse LU with
-    pivoting where that fails). When the system's damping has a low-rank part (``DynamicSystem.low_rank_damping``:
-    C = C_s + U diag(c) Uᵀ, modal structural damping, which fills C), only the sparse part
-    S_n = K̄ − (nω₀)² M + i nω₀ (C_s + c_m V Vᵀ) is factored (sparse LU on one bandwidth-reducing ordering) and
-    the rank-r term is added by the Woodbury identity with A = i nω₀ diag(c):
+    pivoting where that fails); otherwise factored by sparse LU on one bandwidth-reducing ordering. When the
+    system's damping has a low-rank part (``DynamicSystem.low_rank_damping``: C = C_s + U diag(c) Uᵀ, modal
+    structural damping, which fills C), only the sparse part S_n = K̄ − (nω₀)² M + i nω₀ (C_s + c_m V Vᵀ) is
+    factored (sparse LU) and the rank-r term is added by the Woodbury identity with A = i nω₀ diag(c):
 
         D_n⁻¹ V = x − Y A (I + Uᵀ Y A)⁻¹ Uᵀ x,   x = S_n⁻¹ V,  Y = S_n⁻¹ U   (an r × r solve).
 
@@ -86,7 +87,8 @@ def mesh_receptances(system, harmonics, frequency=None, *, low_rank=True):
     u = np.zeros((H + 1, n), complex)
     u[0] = static.solve(s.V)
     worst = 0.0
-    if H and s.low_rank_damping is None:
+    from .chain import compiled
+    if H and s.low_rank_damping is None and compiled(H):  # the numpy chains are no faster than SuperLU here
         u[1:], worst = _chain_receptances(s, np.arange(1, H + 1) * w0)
     elif H:
         from scipy.sparse.csgraph import reverse_cuthill_mckee
