@@ -259,18 +259,30 @@ class ToleranceStudy:
 
 def variance_shares(features, outputs, bins: int):
     """The bias-corrected correlation ratios (`ToleranceStudy.sensitivity`) of each output (sample, torque) on each
-    drawn value (sample,): an array (output, input, torque)."""
+    drawn value (sample,): an array (output, input, torque).
+
+    Each drawn value's samples are sorted into `bins` groups of consecutive ranks (`np.array_split`'s sizes); the
+    between-group sums of squares of every output and torque come from one product of the groups' membership
+    with the centred outputs (group sum² / group size), so the cost is one matrix product, not a loop over groups
+    and outputs (the bootstrap of `sensitivity_interval` calls this hundreds of times)."""
     n = len(features[0])
     floor = (bins - 1) / (n - 1)
-    share = np.zeros((len(outputs), len(features), outputs[0].shape[1]))
+    y = np.stack([np.asarray(o, float) for o in outputs], axis=1)  # (sample, output, torque)
+    shape = y.shape[1:]
+    y = y.reshape(n, -1)
+    centred = y - y.mean(axis=0)
+    total = (centred ** 2).sum(axis=0)
+    sizes = np.full(bins, n // bins)
+    sizes[:n % bins] += 1
+    group = np.repeat(np.arange(bins), sizes)  # group of each rank
+    member = np.zeros((len(features), bins, n))
     for j, x in enumerate(features):
-        groups = np.array_split(np.argsort(x, kind="stable"), bins)
-        for i, y in enumerate(outputs):
-            total = ((y - y.mean(axis=0)) ** 2).sum(axis=0)
-            between = sum(g.size * (y[g].mean(axis=0) - y.mean(axis=0)) ** 2 for g in groups)
-            eta2 = np.divide(between, total, out=np.zeros_like(total), where=total > 0)
-            share[i, j] = np.clip((eta2 - floor) / (1 - floor), 0.0, 1.0)
-    return share
+        member[j, group, np.argsort(x, kind="stable")] = 1.0
+    sums = member.reshape(-1, n) @ centred  # (input x group, output x torque)
+    between = (sums.reshape(len(features), bins, -1) ** 2 / sizes[:, None]).sum(axis=1)
+    eta2 = np.divide(between, total, out=np.zeros_like(between), where=total > 0)
+    share = np.clip((eta2 - floor) / (1 - floor), 0.0, 1.0).reshape((len(features),) + shape)
+    return np.moveaxis(share, 0, 1)
 
 
 __all__ = ["ToleranceStudy", "OUTPUTS", "DYNAMIC_OUTPUTS", "FEATURES", "target_label"]
