@@ -54,7 +54,8 @@ class PositionBuilder:
     (round-off at a zone boundary) are built on their own. ``phase_period`` needs the grid's angles to be
     ``positions(pair, phase_period, N)`` (position p then has phase p mod phase_period). With ``keep``, the
     problems of positions built on their own are kept too, so that a new ε (`eps` may be replaced between runs
-    on the same grid, as a tolerance study does) costs no rebuild of λ.
+    on the same grid, as a tolerance study does) costs no rebuild of λ, and every position's problem, once
+    resolved (its phase's λ or its own), is looked up directly: the phase check is not repeated per error set.
     """
 
     def __init__(self, pair: GearPair, grid, eps, compliance, law: str, phase_period: int | None = None,
@@ -103,8 +104,10 @@ class PositionBuilder:
 
     def model(self, p: int) -> PositionModel:
         """The contact problem of position `p`, reusing the λ of its phase when the geometry repeats."""
+        geometry = self._kept.get(p)  # with `keep`: every position resolved before, its phase check included
+        if geometry is not None:
+            return self._problem(p, geometry)
         q = None if self.phase_period is None else p % self.phase_period
-        geometry = None
         if q is not None:
             geometry = self._phase.get(q)
             if geometry is None:
@@ -116,11 +119,12 @@ class PositionBuilder:
                         and np.allclose(self.grid.share[p], self.grid.share[q], rtol=0.0, atol=1e-9)):
                     geometry = None
         if geometry is None:
-            geometry = self._kept.get(p)
-        if geometry is None:
             geometry = self._geometry(p)
-            if self.keep:
-                self._kept[p] = geometry
+        if self.keep:
+            self._kept[p] = geometry
+        return self._problem(p, geometry)
+
+    def _problem(self, p: int, geometry) -> PositionModel:
         j, k, lam, local, stiffness = geometry
         ids = self.grid.engagement[p, j] * self.k_slices + k
         return PositionModel(p, ids, lam, self.eps[p, j, k], local, j, k, stiffness)
