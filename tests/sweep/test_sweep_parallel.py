@@ -95,6 +95,9 @@ def loaded():
 
 if __name__ == "__main__":
     from helixdyn.tolerance.study import WORKER_PRELOAD
+    if sys.argv[1:] == ["after-sweep"]:  # a study's sweep first: its server has the sweep's preload only
+        from helixdyn.dynamics.sweep import SWEEP_PRELOAD
+        close(*connect(2, preload=SWEEP_PRELOAD))
     client, cluster = connect(2, preload=WORKER_PRELOAD)
     try:
         print(sorted(client.run(loaded).values()))
@@ -103,11 +106,13 @@ if __name__ == "__main__":
 """
 
 
-def test_local_workers_start_with_the_tasks_code_loaded(tmp_path):
+@pytest.mark.parametrize("before", [[], ["after-sweep"]])
+def test_local_workers_start_with_the_tasks_code_loaded(tmp_path, before):
     """The local workers fork from a server that imported the tolerance study and loaded numba's compiled contact
     solver once (`parallel.WORKER_START`): before any task, each worker has the module and the solver's machine
     code (a spawned worker has neither: it imports them and loads the code itself, ~3 s each). In a fresh process,
-    since the server's preload is fixed when it starts."""
+    since the server's preload is fixed when it starts; also after the same process ran a sweep's workers, whose
+    server had the sweep's preload only (a study: the server is restarted with both)."""
     pytest.importorskip("numba")
     import subprocess
     import sys
@@ -117,6 +122,6 @@ def test_local_workers_start_with_the_tasks_code_loaded(tmp_path):
         pytest.skip("no fork server on Windows")
     script = tmp_path / "probe.py"
     script.write_text(WORKER_PROBE)
-    out = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=300)
+    out = subprocess.run([sys.executable, str(script), *before], capture_output=True, text=True, timeout=300)
     assert out.returncode == 0, out.stderr[-2000:]
     assert out.stdout.strip() == "[(True, 1), (True, 1)]", out.stdout

@@ -111,7 +111,10 @@ def _worker_start(preload, environ: dict) -> str:
     from distributed.utils import get_mp_context
     with dask.config.set({"distributed.worker.multiprocessing-method": WORKER_START}):
         get_mp_context()  # Dask's own preload list, set once; ours replaces it (the server has not started yet)
-    multiprocessing.get_context(WORKER_START).set_forkserver_preload(["distributed", *preload])
+    wanted = _server_preload(["distributed", *preload])
+    if wanted is None:  # the running server has imported them all
+        return WORKER_START
+    multiprocessing.get_context(WORKER_START).set_forkserver_preload(wanted)
     # the server starts now, with the workers' environment: glibc and OpenBLAS read theirs once, when a process
     # starts or numpy loads (in the server: its preload imports numpy), so Dask's `pre-spawn-environ`, set in a
     # forked worker, would come too late (two BLAS threads per worker, spinning; glibc's default thresholds)
@@ -128,6 +131,25 @@ def _worker_start(preload, environ: dict) -> str:
             else:
                 os.environ[k] = v
     return WORKER_START
+
+
+def _server_preload(wanted: list):
+    """The preload to start the fork server with, or None if the running server already has every module of
+    `wanted`. The server's preload is fixed when it starts, so a process that ran one command's workers (a
+    study's sweep) and then another's (its tolerance study) would fork the second's workers from a server
+    without their code: each worker would import it and load numba's machine code itself (~0.9 s each). Such a
+    server is stopped here (its workers, already forked, keep running) and restarted with both lists, while the
+    caller builds its work (`tolerance.study` starts its cluster in a thread)."""
+    from multiprocessing import forkserver
+    server = getattr(forkserver, "_forkserver", None)
+    if server is None or getattr(server, "_forkserver_pid", None) is None or not hasattr(server, "_stop"):
+        return wanted  # not started yet (or a Python without these internals: the server keeps its first list)
+    have = list(getattr(server, "_preload_modules", ()))
+    missing = [m for m in wanted if m not in have]
+    if not missing:
+        return None
+    server._stop()
+    return have + missing
 
 
 def map_blocks(function, shared, tasks, *, workers=1, scheduler=None, progress=None, client=None):
