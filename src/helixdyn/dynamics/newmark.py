@@ -29,6 +29,7 @@ import scipy.linalg as sla
 
 from ..errors import InputError
 from ..threads import single_blas_thread
+from .newmark_march import march
 from .newmark_periods import PeriodWatch
 from .solution import PeriodicResponse
 
@@ -164,7 +165,7 @@ def integrate_newmark(system, *, steps_per_mesh=128, steps_per_period=None, alph
         periods.converged = transient
         total = int(np.ceil(duration / h - 1e-9)) if transient else N * int(max_periods + record_periods)
         t_loop = time.perf_counter()
-        rec, rd, record_from, steps = _march(op, x, loads, total, periods, transient)
+        rec, rd, record_from, steps = march(op, x, loads, total, periods, transient)
         t_loop = time.perf_counter() - t_loop
     elapsed = time.perf_counter() - t_start
     t, rq, rv, ra, rd, k, em, W, W_positions = _recorded(s, rec, rd, q_ref, d_ref, record_from, h, N, transient,
@@ -254,71 +255,6 @@ def _start_state(s, op, start, load, extra, static):
                         check_finite=False)
     q_ref = static.solve(op.F1)
     return np.concatenate([q - q_ref, v, acc]), q_ref, float(V @ q_ref)
-
-
-def _march(op, x0, loads, total, periods, transient):
-    """The time steps from the state ``x0`` = [q, v, a] until ``total`` (periodic mode: until ``periods`` has
-    seen convergence and the recorded periods are done); ``loads``: (torque ratio τ(t) or None, τ(0), extra
-    force history g(t) or None, g(0)). Returns the recorded states [q, v, a] and mesh deflections, the step the
-    record starts at and the steps run."""
-    n, N, h, alpha = op.n, op.N, op.h, op.alpha
-    S, Ucoef, Cmat, z, sz, V, kap_tab, fe_tab = op.S, op.Ucoef, op.Cmat, op.z, op.sz, op.V, op.kap_tab, op.fe_tab
-    ratio, tau_prev, fhist, g_prev = loads
-    B = np.zeros(4 * n)  # [q', q, v, a]
-    B4 = B.reshape(4, n)
-    qn = B[:n]
-    x = B[n:]
-    X3 = x.reshape(3, n)
-    x[:] = x0
-    qs = x[:n]
-    U2 = np.zeros(op.nb * n + 3)
-    U2v = U2[:op.nb * n].reshape(op.nb, n)
-    U2[-2] = 0.0  # (τ − 1) F: zero for the constant torque
-    new = np.empty((3, n))
-    tmp = np.empty(n)
-    delta = float(V @ qs)
-    rec = rd = None
-    record_from = 0 if transient else None
-    d_period = np.empty(N)
-    kp = 1.0 + alpha
-    step = 0
-    while step < total:
-        if record_from is not None and rec is None:
-            rec, rd = np.empty((total - record_from + 1, 3 * n)), np.empty(total - record_from + 1)
-            rec[0], rd[0] = x, delta
-        j = step % N
-        j1 = (step + 1) % N
-        np.matmul(Ucoef, X3, out=U2v)
-        U2[-3] = kp * fe_tab[j1] - alpha * fe_tab[j] + alpha * kap_tab[j] * delta
-        if ratio is not None:
-            tau1 = float(ratio((step + 1) * h))
-            U2[-2] = kp * tau1 - alpha * tau_prev - 1.0
-            tau_prev = tau1
-        if fhist is not None:
-            g1 = float(fhist((step + 1) * h))
-            U2[-1] = kp * g1 - alpha * g_prev
-            g_prev = g1
-        np.matmul(S, U2, out=qn)
-        c = kp * kap_tab[j1]
-        d_star = float(V @ qn)
-        coef = c * d_star / (1.0 + c * sz)
-        np.subtract(qn, np.multiply(z, coef, out=tmp), out=qn)  # Sherman–Morrison
-        np.matmul(Cmat, B4, out=new)
-        np.copyto(X3, new)
-        delta = d_star - coef * sz
-        step += 1
-        if rec is not None:
-            i = step - record_from
-            rec[i], rd[i] = x, delta
-        elif not transient:
-            d_period[j] = delta
-            if j1 == 0:  # end of a period
-                if periods.end(x, d_period, step):
-                    delta = float(V @ qs)
-                if periods.record_from is not None:
-                    record_from = step
-                    total = step + N * int(periods.record_periods)
-    return rec, rd, record_from, step
 
 
 def _recorded(s, rec, rd, q_ref, d_ref, record_from, h, N, transient, static):
