@@ -2,14 +2,18 @@
 
 The same arithmetic as the numpy step of `newmark_march` (the step q' = S [U x; scalars], its Sherman–Morrison
 correction along z for the step's mesh stiffness, the update [q', q, v, a] -> [q', v', a']), written as loops
-so that no interpreter runs per step: on the reduced basis the step's arithmetic is a few thousand
-multiply-adds, far less than the dozen numpy calls of an interpreted step. Both paths agree to round-off
-(tests/dynamics/test_newmark_compiled.py). Needs numba (``pip install helixdyn[fast]``); the machine code is
-cached next to this file (``cache=True``).
+around the step's product S·u (BLAS above `SMALL` coordinates), so that no interpreter runs per step: on the
+reduced basis the step's arithmetic is a few thousand multiply-adds, far less than the dozen numpy calls of an
+interpreted step. Both paths agree to round-off (tests/dynamics/test_newmark_compiled.py). Needs numba
+(``pip install helixdyn[fast]``); the machine code is cached next to this file (``cache=True``).
 """
 from __future__ import annotations
 
+import numpy as np
 from numba import njit
+
+#: coordinates up to which the step's product S·u is written as loops (a BLAS call costs more at this size)
+SMALL = 64
 
 
 @njit(cache=True)
@@ -21,7 +25,6 @@ def run_steps(S, Ucoef, Cmat, z, sz, V, kap_tab, fe_tab, kp, alpha, B, U2, delta
     the deflections to ``d_period`` at the step's phase."""
     n = z.size
     nb = Ucoef.shape[0]
-    width = S.shape[1]
     for i in range(count):
         j = (step + i) % N
         j1 = (step + i + 1) % N
@@ -35,12 +38,18 @@ def run_steps(S, Ucoef, Cmat, z, sz, V, kap_tab, fe_tab, kp, alpha, B, U2, delta
         if force_terms.size:
             U2[nb * n + 2] = force_terms[i]
         d_star = 0.0
-        for k in range(n):
-            acc = 0.0
-            for m in range(width):
-                acc += S[k, m] * U2[m]
-            B[k] = acc
-            d_star += V[k] * acc
+        if n > SMALL:
+            qn = np.dot(S, U2)  # BLAS: the one product that grows as n²
+            for k in range(n):
+                B[k] = qn[k]
+                d_star += V[k] * qn[k]
+        else:  # a reduced basis: loops beat a BLAS call's overhead
+            for k in range(n):
+                acc = 0.0
+                for m in range(S.shape[1]):
+                    acc += S[k, m] * U2[m]
+                B[k] = acc
+                d_star += V[k] * acc
         c = kp * kap_tab[j1]
         coef = c * d_star / (1.0 + c * sz)
         for k in range(n):
