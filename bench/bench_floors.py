@@ -99,8 +99,10 @@ def dynamics_rows(flops, bandwidth):
                                                  f"harmonics within {peer_diff:.0e})"))
         lu_per_harmonic = work / H
         N, steps = 256, 4000
+        os.environ["HELIXDYN_NEWMARK_LOOP"] = "compiled"
         res = [integrate_newmark(s, steps_per_period=N, duration=steps * s.period_time / N).convergence[
-            "step_time_us"] for _ in range(3)]
+            "step_time_us"] for _ in range(4)][1:]  # the first call loads numba's code
+        os.environ.pop("HELIXDYN_NEWMARK_LOOP")
     n = s.n_free
     traffic, work = 8.0 * n * (2 * n + 3), 2.0 * n * (2 * n + 3)
     cache = bandwidth_at(traffic)  # the step matrix stays in cache between steps
@@ -108,7 +110,7 @@ def dynamics_rows(flops, bandwidth):
     bound = (f"traffic of the {traffic / 1e3:.0f} kB step matrix at the copy bandwidth of that size "
              f"({cache / 1e9:.0f} GB/s)" if t_mem >= t_flop else "FLOPs at dgemm rate")
     rows.append(dict(what=f"Newmark step, loop alone (wall, best of 3), same system ({n} free DOF, dense {n} × "
-                          f"{2 * n + 3} product)",
+                          f"{2 * n + 3} product), compiled loop",
                      unit="µs", measured=min(res), floor=max(t_mem, t_flop), bound=bound, peer=None, peer_name=""))
     rows += reduced_newmark_rows(s, N, steps, min(res), bandwidth_at)
     rows.append(solve_ivp_row(s, N, bandwidth_at))
@@ -155,7 +157,8 @@ def solve_ivp_row(s, N, bandwidth_of, cycles=4):
 
 def reduced_newmark_rows(s, N, steps, full_us, bandwidth_of):
     """Newmark on the reduced basis (32 modes + 2 static corrections), against the full step of the same run;
-    and on a basis of 4 (2 modes): what the step loop costs when its arithmetic is nothing (the interpreter)."""
+    and on a basis of 4 (2 modes): what the step loop costs when its arithmetic is nothing. Each on the compiled
+    loop (`dynamics.newmark_compiled`), with the interpreted numpy step of the same run in the row's text."""
     from helixdyn.dynamics.newmark import integrate_newmark
     from helixdyn.dynamics.newmark_reduced import ReducedSystem, modal_basis, reduced_newmark_error
     from helixdyn.threads import single_blas_thread
@@ -163,13 +166,18 @@ def reduced_newmark_rows(s, N, steps, full_us, bandwidth_of):
     for modes in (32, 2):
         r = ReducedSystem(s, modal_basis(s, modes))
         m = r.n_free
-        with single_blas_thread():
-            us = min(integrate_newmark(r, steps_per_period=N, duration=steps * s.period_time / N).convergence[
-                "step_time_us"] for _ in range(3))
+        us = {}
+        for loop in ("compiled", "numpy", "compiled"):  # the compiled loop's first call loads numba's code
+            os.environ["HELIXDYN_NEWMARK_LOOP"] = loop
+            with single_blas_thread():
+                us[loop] = min(integrate_newmark(r, steps_per_period=N, duration=steps * s.period_time / N)
+                               .convergence["step_time_us"] for _ in range(3))
+        os.environ.pop("HELIXDYN_NEWMARK_LOOP")
         traffic = 8.0 * m * (2 * m + 3)
         err = f"; RMS DTE {reduced_newmark_error(s, modes=modes):.1e} from the full Newmark" if modes > 2 else ""
         rows.append(dict(what=f"Newmark step, loop alone (wall, best of 3), reduced basis of {m} ({modes} modes "
-                              f"+ static corrections of mesh and load){err}", unit="µs", measured=us,
+                              f"+ static corrections of mesh and load), compiled loop (the numpy step in the same "
+                              f"run: {us['numpy']:.3g} µs){err}; target < 10 µs", unit="µs", measured=us["compiled"],
                          floor=1e6 * traffic / bandwidth_of(traffic),
                          bound=f"traffic of the {traffic / 1e3:.1f} kB step matrix at its copy bandwidth",
                          peer=full_us, peer_name="the full Newmark step of this run"))

@@ -58,12 +58,12 @@ if __name__ == "__main__":
 """
 
 
-def _tree_run(cmd) -> tuple[float, float, int]:
+def _tree_run(cmd, cwd=None) -> tuple[float, float, int]:
     """(wall [s], CPU [s] of the process tree, exit code) of `cmd`."""
     import psutil
     seen: dict[int, float] = {}
     t = time.perf_counter()
-    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, cwd=cwd)
     root = psutil.Process(proc.pid)
     done = threading.Event()
 

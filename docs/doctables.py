@@ -25,6 +25,7 @@ from __future__ import annotations
 import argparse
 import difflib
 import importlib.util
+import json
 import re
 import sys
 from dataclasses import dataclass
@@ -46,6 +47,20 @@ class Generator:
 
 
 REGISTRY: dict[str, Generator] = {}
+MEASUREMENTS = DOCS.parent / "bench" / "measurements"
+
+
+def newest_measurements(kind: str = "") -> dict:
+    """The newest checked-in measurements file of bench/measurements/`kind` (file names are dates, so they sort in
+    time) as a dict, with its path under ``file``: the benchmark tables are rendered from these, since a
+    benchmark cannot be re-timed in a test."""
+    folder = MEASUREMENTS / kind if kind else MEASUREMENTS
+    files = sorted(folder.glob("*.json"))
+    if not files:
+        raise FileNotFoundError(f"no measurements in {folder}")
+    data = json.loads(files[-1].read_text(encoding="utf-8"))
+    data["file"] = files[-1].relative_to(DOCS.parent).as_posix()
+    return data
 
 
 def table(name: str, slow: bool = False):

@@ -7,23 +7,9 @@ checked-in measurements file of its script (``bench/bench_cold_start.py`` → be
 """
 from __future__ import annotations
 
-import json
 import statistics
-from pathlib import Path
 
-from doctables import table
-
-MEASUREMENTS = Path(__file__).resolve().parents[1] / "bench" / "measurements"
-
-
-def newest(kind: str) -> dict:
-    """The newest checked-in measurements of `kind` (file names are dates, so they sort in time)."""
-    files = sorted((MEASUREMENTS / kind).glob("*.json"))
-    if not files:
-        raise FileNotFoundError(f"no measurements in {MEASUREMENTS / kind}")
-    data = json.loads(files[-1].read_text(encoding="utf-8"))
-    data["file"] = f"bench/measurements/{kind}/{files[-1].name}"
-    return data
+from doctables import newest_measurements, table
 
 
 def _spread(values) -> str:
@@ -32,7 +18,7 @@ def _spread(values) -> str:
 
 @table("benchmarks-cold-start")
 def cold_start() -> str:
-    d = newest("cold_start")
+    d = newest_measurements("cold_start")
     base = f", against the tree of commit {d['baseline']} in the same run" if d["baseline"] else ""
     head = (f"Measured {d['date']} by `python bench/bench_cold_start.py` (`{d['file']}`), {d['repeat']} runs of "
             f"each process interleaved{base}; 1-minute load {d['load'][0]:g} before and {d['load'][1]:g} after, "
@@ -49,7 +35,7 @@ def cold_start() -> str:
 
 @table("benchmarks-workers")
 def workers() -> str:
-    d = newest("workers")
+    d = newest_measurements("workers")
     head = (f"Measured {d['date']} by `python bench/bench_workers.py` (`{d['file']}`); 1-minute load "
             f"{d['load'][0]:g} before and {d['load'][1]:g} after, {d['machine']}. Whole processes, interleaved; "
             "CPU of the command and every process under it. Speed-up = wall with 1 worker / wall with 2, "
