@@ -148,7 +148,10 @@ def _server_preload(wanted: list):
     missing = [m for m in wanted if m not in have]
     if not missing:
         return None
-    server._stop()
+    try:
+        server._stop()
+    except OSError:  # a server that died on its own (already reaped): ensure_running starts a new one
+        pass
     return have + missing
 
 
