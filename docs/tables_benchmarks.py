@@ -8,6 +8,7 @@ checks that the doc says what the files say.
 """
 from __future__ import annotations
 
+import re
 import statistics
 
 from doctables import newest_measurements, table
@@ -76,6 +77,7 @@ def commands() -> str:
                                f"the tree of commit {cold.get('baseline')}"))
     for r in d["rows"]:
         clock = "wall_s" if r["name"] in WALL_PEERS else "cpu_s"
-        lines.append(_command_line(r["runs"], r["what"], r["command"], r["target"], _median(r["floor"]), r["peer"],
+        command = re.sub(r"\S*/tmp\w*/", "", r["command"])  # a case written to a temporary folder: its name
+        lines.append(_command_line(r["runs"], r["what"], command, r["target"], _median(r["floor"]), r["peer"],
                                    r["peer_name"], clock))
     return head + "\n".join(lines)
