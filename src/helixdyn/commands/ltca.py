@@ -197,17 +197,18 @@ def _model_overrides(args) -> dict:
 
 
 def _submit_figures(figures, out, ds, coupled: bool) -> None:
-    """Queue the LTCA's figures (each gets only the variables it draws: less to pickle for the worker)."""
-    for var, name in (("mesh_stiffness", "tvms.png"), ("lste", "lste.png"), ("lcme", "lcme.png")):
-        figures.submit(out, name, "ltca.plot_curves", ds[["mesh_stiffness", "lste", "lcme"]], var)
+    """Queue the LTCA's figures (each gets only the variables it draws: less to pickle for the worker), the
+    costliest first: the two drawing processes take the next one when free, so they finish together."""
     figures.submit(out, "contact_pattern.png", "ltca.plot_contact_pattern", ds[["load_intensity", "pinion_roll"]])
     face = ["face_load", "face_load_factor"]
     if coupled:
         figures.submit(out, "contact_pattern_uncoupled.png", "ltca.plot_contact_pattern",
                        ds[["load_intensity_uncoupled", "pinion_roll"]], variable="load_intensity_uncoupled")
         face += ["face_load_uncoupled", "face_load_factor_uncoupled", "system_misalignment"]
-    figures.submit(out, "face_load.png", "ltca.plot_face_load", ds[face])
     figures.submit(out, "separation.png", "ltca.plot_separation", ds[["separation", "pinion_roll"]])
+    figures.submit(out, "face_load.png", "ltca.plot_face_load", ds[face])
+    for var, name in (("mesh_stiffness", "tvms.png"), ("lste", "lste.png"), ("lcme", "lcme.png")):
+        figures.submit(out, name, "ltca.plot_curves", ds[["mesh_stiffness", "lste", "lcme"]], var)
 
 
 def _fe_tables(pair, resolution, body: bool) -> None:

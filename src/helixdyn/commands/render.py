@@ -43,6 +43,8 @@ def _warm() -> None:
     from ..figures import ltca, system  # noqa: F401
 
     _first_drawing()
+    import gc
+    gc.freeze()  # what is imported stays: the collector no longer walks it on each drawing (nor the forked copy)
 
 
 def _first_drawing() -> None:
@@ -153,6 +155,8 @@ class FigureJobs:
         n = _workers(workers) if enabled else 0
         if n:
             from concurrent.futures import ProcessPoolExecutor
+
+            import xarray  # noqa: F401  (the command needs it; imported before the fork, the worker shares it)
             self._pool = ProcessPoolExecutor(n, mp_context=multiprocessing.get_context("fork"), initializer=_warm)
             for _ in range(n):  # start the workers now: their imports overlap the computation
                 self._pool.submit(os.getpid)

@@ -153,7 +153,8 @@ def plot_contact_pattern(ds, torque=None, variable: str = "load_intensity"):
     n = len(torques)
     cols = min(n, 4)
     rows = int(np.ceil(n / cols))
-    fig, axes = plt.subplots(rows, cols, figsize=(3.6 * cols, 2.9 * rows), squeeze=False, sharex=True, sharey=True)
+    # not shared axes: every panel has the same limits and ticks anyway, and sharing costs a callback per change
+    fig, axes = plt.subplots(rows, cols, figsize=(3.6 * cols, 2.9 * rows), squeeze=False)
     roll = ds.pinion_roll.values * 1e3  # (P, J, K)
     face = np.broadcast_to(ds.face.values[None, None, :] * 1e3, roll.shape)
     ok = np.isfinite(roll)
@@ -169,18 +170,25 @@ def plot_contact_pattern(ds, torque=None, variable: str = "load_intensity"):
     top = max([float(np.nanmax(i)) for i in images if np.isfinite(i).any()] or [1.0])
     fig.subplots_adjust(left=0.07 if cols > 2 else 0.12, right=0.84, bottom=0.16 if rows == 1 else 0.09,
                         top=0.80 if rows == 1 else 0.88, wspace=0.12, hspace=0.25)
-    for ax, t, img in zip(axes.flat, torques, images):
+    from matplotlib.ticker import FixedLocator, MaxNLocator
+    ticks = [[v for v in MaxNLocator(5).tick_values(e[0], e[-1]) if e[0] <= v <= e[-1]] for e in (f_edges, r_edges)]
+    cmap = _LOAD_CMAP()
+    for k, (ax, t, img) in enumerate(zip(axes.flat, torques, images)):
         # light load light, heavy load dark, never loaded grey: a light-load panel on the common scale stays
         # readable (a map starting in black blacked it out)
-        mesh = ax.pcolormesh(f_edges, r_edges, img, cmap=_LOAD_CMAP(), vmin=0, vmax=top, shading="flat")
+        mesh = ax.pcolormesh(f_edges, r_edges, img, cmap=cmap, vmin=0, vmax=top, shading="flat")
         ax.set_title(f"{t:g} N·m", fontsize=9)
         ax.set_facecolor("#dde3ea")
+        # the same fixed ticks on every panel (computed once), labelled on the outer panels only
+        ax.xaxis.set_major_locator(FixedLocator(ticks[0]))
+        ax.yaxis.set_major_locator(FixedLocator(ticks[1]))
+        ax.tick_params(labelbottom=k + cols >= n, labelleft=k % cols == 0)
     cax = fig.add_axes((0.86, axes.flat[-1].get_position().y0, 0.015,
                         axes.flat[0].get_position().y1 - axes.flat[-1].get_position().y0))
     fig.colorbar(mesh, cax=cax, label="peak load [N/mm]\n(one scale for all panels)")
     for ax in axes.flat[n:]:
         ax.set_visible(False)
-    for ax in axes[-1]:
+    for ax in axes.flat[max(n - cols, 0):n]:  # the lowest panel of each column
         ax.set_xlabel("face position [mm]")
     for ax in axes[:, 0]:
         ax.set_ylabel("pinion roll distance [mm]")
