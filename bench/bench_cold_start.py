@@ -6,7 +6,10 @@ Runs, interleaved so that they share the machine's load, the console script with
 ``python -c "import numpy, scipy, xarray"`` (the floor of any xarray tool), each as a whole process, and prints
 wall and CPU time (the children's ``getrusage``) with the ratios of the acceptance of issue #25: figures / no
 figures (≤ 1.3) and ltca − bare imports (≤ 1.5 s). Then one ``python -X importtime`` run of the job without figures:
-the largest top-level imports and whether dask, distributed and matplotlib were imported at all.
+the largest top-level imports and whether dask, distributed and matplotlib were imported at all; and one run of the
+job with figures through `cold_start_timeline.py`: the timeline of its processes (main, figure worker, the worker's
+forked copy) — when the worker forks and is warm, the LTCA, the write of ltca.nc and each figure, with each
+process's CPU time — and from it how much of the figures' work comes after the LTCA.
 ``--baseline TREE`` adds the same two ltca runs of another source tree (``TREE/src`` first on the import path,
 e.g. an exported older commit), interleaved with the others, and their paired ratios. The figures are written to
 bench/measurements/cold_start/<date>.json, from which docs/benchmarks.md's table ``benchmarks-cold-start`` is
@@ -63,6 +66,29 @@ def _import_profile(args, out):
     return sorted(rows, reverse=True), dict(zip(("dask", "distributed", "matplotlib"), flags))
 
 
+def _timeline(args, tmp):
+    """The events of one ``ltca`` run with figures (`cold_start_timeline.py`), in time order, and its summary."""
+    events = os.path.join(tmp, "events.jsonl")
+    subprocess.run([sys.executable, os.path.join(HERE, "cold_start_timeline.py"), events, "ltca", *args, "--out",
+                    os.path.join(tmp, "f"), "--force"], check=True, stdout=subprocess.DEVNULL)
+    with open(events, encoding="utf-8") as f:
+        rows = sorted((json.loads(line) for line in f), key=lambda r: r["t_s"])
+    names = {"main": "main"}  # the other processes in their order of appearance: the figure worker, its copy
+    for r in rows:
+        r["process"] = names.setdefault(r["process"], ("figure worker", "worker's copy")[min(len(names) - 1, 1)])
+    at = {r["event"]: r for r in rows if r["process"] == "main"}
+    drawn = [r for r in rows if r["event"].startswith("figure ") and r["event"].endswith(" end")]
+    last = {r["process"]: r["cpu_s"] for r in drawn}  # each drawing process's CPU at its last figure
+    ltca_end = at["LTCA end"]["t_s"]
+    warm = next(r for r in rows if r["event"] == "worker warm-up end")
+    summary = {"worker warm before the LTCA's end [s]": ltca_end - warm["t_s"],
+               "main: LTCA end to ltca.nc written [s]": at["write ltca.nc end"]["t_s"] - ltca_end,
+               "figures: LTCA end to the last figure [s]": max(r["t_s"] for r in drawn) - ltca_end,
+               "command: LTCA end to exit [s]": at["command done"]["t_s"] - ltca_end,
+               "CPU of the worker and its copy [s]": sum(last.values())}
+    return rows, summary
+
+
 def _commands(a, tmp):
     """{name: (argv, environment)} of the processes to time (every ltca as ``python -m helixdyn.cli``)."""
     job = [sys.executable, "-m", "helixdyn.cli", "ltca", *a.extra]
@@ -88,6 +114,7 @@ def main() -> None:
             for name, (cmd, env) in cmds.items():
                 runs[name].append(_timed(cmd, env))
         profile, flags = _import_profile(a.extra, os.path.join(tmp, "e"))
+        timeline, overlap = _timeline(a.extra, tmp)
     load1 = os.getloadavg()
     print(f"helixdyn ltca {' '.join(a.extra)}: {a.repeat} runs each, interleaved, {os.cpu_count()} cores, "
           f"load average {load0[0]:.2f} before, {load1[0]:.2f} after")
@@ -114,10 +141,17 @@ def main() -> None:
     print("largest top-level imports (cumulative, one run):")
     for sec, name in profile[:10]:
         print(f"  {sec:7.3f} s  {name}")
+    print("timeline of one run with figures (wall since start, the process's own CPU):")
+    for r in timeline:
+        print(f"  {r['t_s']:7.3f} s  {r['process']:<14} CPU {r['cpu_s']:6.3f} s  {r['event']}")
+    for k, v in overlap.items():
+        print(f"{k}: {v:.3f}")
     out = {"date": f"{today:%Y-%m-%d %H:%M} UTC", "load": [round(load0[0], 2), round(load1[0], 2)],
            "machine": f"{platform.machine()}, {os.cpu_count()} CPUs", "repeat": a.repeat,
            "baseline": os.path.basename(os.path.abspath(a.baseline)) if a.baseline else None,
-           "runs": {k: [{"wall_s": w, "cpu_s": c} for w, c in v] for k, v in runs.items()}, "ratios": ratios}
+           "runs": {k: [{"wall_s": w, "cpu_s": c} for w, c in v] for k, v in runs.items()}, "ratios": ratios,
+           "imports": [{"module": name, "cumulative_s": sec} for sec, name in profile[:10]], "imported": flags,
+           "timeline": timeline, "overlap": overlap}
     os.makedirs(os.path.dirname(a.out), exist_ok=True)
     with open(a.out, "w", encoding="utf-8") as f:
         f.write(json.dumps(out, indent=1) + "\n")

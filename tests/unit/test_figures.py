@@ -128,3 +128,21 @@ def test_contact_pattern_light_load_is_light():
     low = np.asarray(mesh.cmap(0.05)[:3])
     assert low.mean() > 0.8  # near white at 5 % of the scale
     plt.close(fig)
+
+
+def test_curve_figures_redraw_one_figure_into_the_same_pictures_as_their_own_figures(ds):
+    """`curve_figures` replaces the curves, label and title on one figure: each picture is pixel for pixel the
+    one `plot_curves` draws on a figure of its own (limits, ticks and legend included)."""
+    variables = ["mesh_stiffness", "lste", "lcme"]
+
+    def pixels(fig):
+        fig.canvas.draw()
+        return np.asarray(fig.canvas.buffer_rgba()).copy()
+
+    shared = [pixels(fig) for fig in plots.curve_figures(ds, variables)]
+    for variable, picture in zip(variables, shared, strict=True):
+        own = plots.plot_curves(ds, variable)
+        assert np.array_equal(picture, pixels(own)), variable
+        plt.close(own)
+    assert not np.array_equal(shared[0], shared[1])  # the figure did change between the variables
+    plt.close("all")

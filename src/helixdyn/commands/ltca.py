@@ -205,10 +205,10 @@ def _submit_figures(figures, out, ds, coupled: bool) -> None:
         figures.submit(out, "contact_pattern_uncoupled.png", "ltca.plot_contact_pattern",
                        ds[["load_intensity_uncoupled", "pinion_roll"]], variable="load_intensity_uncoupled")
         face += ["face_load_uncoupled", "face_load_factor_uncoupled", "system_misalignment"]
+    curves = ["mesh_stiffness", "lste", "lcme"]  # one figure redrawn for the three (`curve_figures`)
+    figures.submit(out, ("tvms.png", "lste.png", "lcme.png"), "ltca.curve_figures", ds[curves], curves)
     figures.submit(out, "separation.png", "ltca.plot_separation", ds[["separation", "pinion_roll"]])
     figures.submit(out, "face_load.png", "ltca.plot_face_load", ds[face])
-    for var, name in (("mesh_stiffness", "tvms.png"), ("lste", "lste.png"), ("lcme", "lcme.png")):
-        figures.submit(out, name, "ltca.plot_curves", ds[["mesh_stiffness", "lste", "lcme"]], var)
 
 
 def _fe_tables(pair, resolution, body: bool) -> None:

@@ -66,18 +66,28 @@ def _first_drawing() -> None:
         plt.close(fig)
 
 
-def _render(plot: str, args: tuple, kwargs: dict, path: str, dpi: int) -> str:
+def _render(plot: str, args: tuple, kwargs: dict, path, dpi: int):
+    """Draw `plot` into `path`; a list of paths takes the figures of a plot function that yields one per path
+    (as `helixdyn.figures.ltca.curve_figures` does), each saved before the next is drawn."""
     import importlib
+    import inspect
 
     import matplotlib.pyplot as plt
 
     module, function = plot.split(".")
-    fig = getattr(importlib.import_module(f"helixdyn.figures.{module}"), function)(*args, **kwargs)
+    made = getattr(importlib.import_module(f"helixdyn.figures.{module}"), function)(*args, **kwargs)
+    figures = made if inspect.isgenerator(made) else iter([made])
+    fig = None
     try:
-        options = {"pil_kwargs": {"compress_level": PNG_COMPRESSION}} if str(path).endswith(".png") else {}
-        fig.savefig(path, dpi=dpi, **options)
+        for where in [path] if isinstance(path, str) else path:
+            fig = next(figures)
+            options = {"pil_kwargs": {"compress_level": PNG_COMPRESSION}} if str(where).endswith(".png") else {}
+            fig.savefig(where, dpi=dpi, **options)
     finally:
-        plt.close(fig)
+        if fig is not None:
+            plt.close(fig)
+        if inspect.isgenerator(made):
+            made.close()
     return path
 
 
@@ -161,12 +171,13 @@ class FigureJobs:
             for _ in range(n):  # start the workers now: their imports overlap the computation
                 self._pool.submit(os.getpid)
 
-    def submit(self, out, name: str, plot: str, *args, **kwargs) -> None:
+    def submit(self, out, name, plot: str, *args, **kwargs) -> None:
         """Draw ``helixdyn.figures.<module>.<function>(*args, **kwargs)`` (`plot` = "module.function") into the
-        file `name` of the OutputFolder `out`."""
+        file `name` of the OutputFolder `out`; a tuple of names takes the figures that the function yields, one
+        per name (`_render`)."""
         if not self.enabled:
             return
-        path = str(out.path(name))
+        path = str(out.path(name)) if isinstance(name, str) else [str(out.path(n)) for n in name]
         if self._pool is not None:  # sent as one batch by `start` (or `wait`)
             self._queued.append((plot, args, kwargs, path))
             return

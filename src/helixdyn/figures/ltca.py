@@ -80,7 +80,7 @@ def plot_curves(ds, variable: str, ax=None):
     label, scale, title = _VARS[variable]
     deg = np.degrees(ds.pinion_angle.values)
     periods = int(ds.attrs.get("mesh_periods", 1))
-    banded = periods > BANDED_PERIODS and deg.size % periods == 0
+    banded = _banded(ds)
     fig = None
     if ax is None and banded:
         fig, (ax, slow) = plt.subplots(2, 1, figsize=(8.4, 5.6), gridspec_kw={"height_ratios": [2.2, 1.0]})
@@ -107,7 +107,7 @@ def plot_curves(ds, variable: str, ax=None):
             ax.plot(x, y, color=colour, lw=1.3, label=f"{t:g} N·m")
     ax.set_ylabel(label)
     ax.grid(alpha=0.3)
-    what = f"{title} — {ds.attrs.get('case', '')}, errors: {ds.attrs.get('error_set', '')}"
+    what = _what(ds, title)
     if banded:
         ax.set_xlabel("pinion angle within the mesh period [deg]")
         ax.set_xlim(0, x[-1])
@@ -122,13 +122,61 @@ def plot_curves(ds, variable: str, ax=None):
     else:
         ax.set_xlabel("Pinion angle [deg]")
         ax.set_xlim(deg[0], deg[-1])
-        ax.set_title(f"{what}\n({periods} mesh period{'s' if periods != 1 else ''}; normal direction)", fontsize=10)
+        ax.set_title(_cycle_title(what, periods), fontsize=10)
     if fig is not None:  # outside the axes: a legend never covers a curve
         ax.legend(fontsize=8, title="output torque", title_fontsize=8, loc="upper left",
                   bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
     else:
         ax.legend(fontsize=8, ncol=2 if n > 4 else 1, title="output torque", loc="best")
     return fig if fig is not None else ax.figure
+
+
+def curve_figures(ds, variables=("mesh_stiffness", "lste", "lcme")):
+    """`plot_curves` of each of `variables` in turn (a generator), drawn on one figure: the axes, the legend and
+    the layout are built once, and each next variable replaces the curves, the y label and the title (the same
+    picture as its own `plot_curves` figure at about 0.6x the CPU time for three). A banded cycle
+    (`BANDED_PERIODS`) gets a new figure per variable. Save each figure before asking for the next.
+
+    Yields
+    ------
+    matplotlib.figure.Figure
+    """
+    fig = plot_curves(ds, variables[0])
+    yield fig
+    for variable in variables[1:]:
+        if _banded(ds):
+            _plt().close(fig)
+            fig = plot_curves(ds, variable)
+        else:
+            _replace_curves(fig.axes[0], ds, variable)
+        yield fig
+
+
+def _replace_curves(ax, ds, variable: str) -> None:
+    """Redraw `plot_curves`' axes `ax` (not banded) with the curves, y label and title of `variable`."""
+    label, scale, title = _VARS[variable]
+    deg = np.degrees(ds.pinion_angle.values)
+    columns = int(ax.figure.dpi * ax.figure.get_figwidth())
+    for line, t in zip(ax.lines, ds.torque.values):  # one line per torque, in plot_curves' order
+        line.set_data(*envelope(deg, ds[variable].sel(torque=t).values * scale, columns))
+    ax.set_ylabel(label)
+    ax.set_title(_cycle_title(_what(ds, title), int(ds.attrs.get("mesh_periods", 1))), fontsize=10)
+    ax.relim()
+    ax.autoscale_view(scalex=False)
+
+
+def _banded(ds) -> bool:
+    """Whether `plot_curves` draws `ds`'s mesh periods overlaid (more than `BANDED_PERIODS` of them)."""
+    periods = int(ds.attrs.get("mesh_periods", 1))
+    return periods > BANDED_PERIODS and ds.pinion_angle.size % periods == 0
+
+
+def _what(ds, title: str) -> str:
+    return f"{title} — {ds.attrs.get('case', '')}, errors: {ds.attrs.get('error_set', '')}"
+
+
+def _cycle_title(what: str, periods: int) -> str:
+    return f"{what}\n({periods} mesh period{'s' if periods != 1 else ''}; normal direction)"
 
 
 def plot_contact_pattern(ds, torque=None, variable: str = "load_intensity"):
@@ -153,8 +201,12 @@ def plot_contact_pattern(ds, torque=None, variable: str = "load_intensity"):
     n = len(torques)
     cols = min(n, 4)
     rows = int(np.ceil(n / cols))
-    # not shared axes: every panel has the same limits and ticks anyway, and sharing costs a callback per change
-    fig, axes = plt.subplots(rows, cols, figsize=(3.6 * cols, 2.9 * rows), squeeze=False)
+    fig = plt.figure(figsize=(3.6 * cols, 2.9 * rows))
+    fig.subplots_adjust(left=0.07 if cols > 2 else 0.12, right=0.84, bottom=0.16 if rows == 1 else 0.09,
+                        top=0.80 if rows == 1 else 0.88, wspace=0.12, hspace=0.25)
+    # one axes per panel and none for the empty places of the grid; not shared: every panel has the same limits
+    # and ticks anyway, and sharing costs a callback per change
+    axes = [fig.add_subplot(rows, cols, k + 1) for k in range(n)]
     roll = ds.pinion_roll.values * 1e3  # (P, J, K)
     face = np.broadcast_to(ds.face.values[None, None, :] * 1e3, roll.shape)
     ok = np.isfinite(roll)
@@ -168,12 +220,10 @@ def plot_contact_pattern(ds, torque=None, variable: str = "load_intensity"):
                                                  (r_edges.size - 1, f_edges.size - 1)))
               for t in torques]  # N/mm
     top = max([float(np.nanmax(i)) for i in images if np.isfinite(i).any()] or [1.0])
-    fig.subplots_adjust(left=0.07 if cols > 2 else 0.12, right=0.84, bottom=0.16 if rows == 1 else 0.09,
-                        top=0.80 if rows == 1 else 0.88, wspace=0.12, hspace=0.25)
     from matplotlib.ticker import FixedLocator, MaxNLocator
     ticks = [[v for v in MaxNLocator(5).tick_values(e[0], e[-1]) if e[0] <= v <= e[-1]] for e in (f_edges, r_edges)]
     cmap = _LOAD_CMAP()
-    for k, (ax, t, img) in enumerate(zip(axes.flat, torques, images)):
+    for k, (ax, t, img) in enumerate(zip(axes, torques, images)):
         # light load light, heavy load dark, never loaded grey: a light-load panel on the common scale stays
         # readable (a map starting in black blacked it out)
         mesh = ax.pcolormesh(f_edges, r_edges, img, cmap=cmap, vmin=0, vmax=top, shading="flat")
@@ -183,14 +233,12 @@ def plot_contact_pattern(ds, torque=None, variable: str = "load_intensity"):
         ax.xaxis.set_major_locator(FixedLocator(ticks[0]))
         ax.yaxis.set_major_locator(FixedLocator(ticks[1]))
         ax.tick_params(labelbottom=k + cols >= n, labelleft=k % cols == 0)
-    cax = fig.add_axes((0.86, axes.flat[-1].get_position().y0, 0.015,
-                        axes.flat[0].get_position().y1 - axes.flat[-1].get_position().y0))
+    cax = fig.add_axes((0.86, axes[-1].get_position().y0, 0.015,
+                        axes[0].get_position().y1 - axes[-1].get_position().y0))
     fig.colorbar(mesh, cax=cax, label="peak load [N/mm]\n(one scale for all panels)")
-    for ax in axes.flat[n:]:
-        ax.set_visible(False)
-    for ax in axes.flat[max(n - cols, 0):n]:  # the lowest panel of each column
+    for ax in axes[max(n - cols, 0):]:  # the lowest panel of each column
         ax.set_xlabel("face position [mm]")
-    for ax in axes[:, 0]:
+    for ax in axes[::cols]:
         ax.set_ylabel("pinion roll distance [mm]")
     coupling = {"coupled": ", with the system's deflection"}.get(ds.attrs.get("system_deflection"), "")
     coupling = ", without the system's deflection" if variable.endswith("_uncoupled") else coupling
