@@ -44,6 +44,11 @@ def cold_start() -> str:
     targets = {"figures / no figures (wall)": "≤ 1.3", "ltca - bare imports (wall) [s]": "≤ 1.5 s"}
     for name, value in d["ratios"].items():
         lines.append(f"| {name} | {value:.2f} | {targets.get(name, '—')} |")
+    if "overlap" in d:  # the timeline of one run with figures (bench/cold_start_timeline.py)
+        lines += ["", "| one run with figures: its timeline | value [s] |", "|---|---|"]
+        lines += [f"| {name.removesuffix(' [s]')} | {value:.2f} |" for name, value in d["overlap"].items()]
+        lines += ["", "| t [s] | process | its CPU [s] | event |", "|---|---|---|---|"]
+        lines += [f"| {r['t_s']:.3f} | {r['process']} | {r['cpu_s']:.3f} | {r['event']} |" for r in d["timeline"]]
     return head + "\n".join(lines)
 
 
