@@ -54,7 +54,8 @@ def main() -> int:
     log("cli imported")
     wrapped(render.FigureJobs, "__init__", lambda a: "figure jobs (worker fork)")
     wrapped(render, "_warm", lambda a: "worker warm-up")
-    wrapped(render, "_render", lambda a: f"figure {os.path.basename(a[3])}")
+    wrapped(render, "_render", lambda a: "figure " + ", ".join(os.path.basename(p) for p in
+                                                             ([a[3]] if isinstance(a[3], str) else a[3])))
     wrapped(helixdyn.case, "load_case", lambda a: "load case")
     wrapped(helixdyn.pipeline, "run_ltca", lambda a: "LTCA")
     wrapped(helixdyn.output.OutputFolder, "write_dataset", lambda a: f"write {a[2]}")
