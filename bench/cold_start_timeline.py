@@ -52,7 +52,7 @@ def main() -> int:
     from helixdyn.cli import main as cli_main
 
     log("cli imported")
-    wrapped(render.FigureJobs, "__init__", lambda a: "figure jobs (worker fork)")
+    wrapped(render.FigureJobs, "__init__", lambda a: "FigureJobs (the worker forks)")
     wrapped(render, "_warm", lambda a: "worker warm-up")
     wrapped(render, "_render", lambda a: "figure " + ", ".join(os.path.basename(p) for p in
                                                              ([a[3]] if isinstance(a[3], str) else a[3])))
