@@ -20,6 +20,16 @@ def test_import_is_light_and_sets_no_backend():
     assert out.strip() == "[]"
 
 
+def test_the_command_line_parser_is_light():
+    """Building the parser of every command imports none of the heavy parts, so `helixdyn ltca` forks its figure
+    worker (`commands.render.FigureJobs`) before scipy and the LTCA are imported, while they still can overlap."""
+    code = ("import sys; from helixdyn.cli import build_parser; build_parser(); "
+            "print(sorted(m for m in ('matplotlib', 'scipy', 'xarray', 'skfem', 'helixdyn.contact.ltca') "
+            "if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "[]"
+
+
 def test_plotting_keeps_the_users_backend():
     code = ("import matplotlib; matplotlib.use('svg'); import helixdyn, helixdyn.figures.ltca as p; "
             "ds = helixdyn.run_ltca(helixdyn.load_case('yuan2018'), torques=[500], positions_per_mesh=4, "
