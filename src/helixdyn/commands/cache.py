@@ -8,7 +8,7 @@ from pathlib import Path
 from .common import print_table
 
 #: entry kinds by file-name prefix: what they hold
-KINDS = {"ltca-": "LTCA mesh excitation", "fe-": "FE compliance tables"}
+KINDS = {"ltca-": "LTCA mesh excitation", "fe-": "FE compliance tables", "body-": "gear-body element stiffness"}
 #: a temporary file of a cache write older than this [s] belongs to no running write
 TEMPORARY_AGE = 600.0
 
@@ -17,7 +17,8 @@ def register(sub) -> None:
     """Add the ``cache`` command to the subparsers."""
     p = sub.add_parser("cache", help="the result cache: list, verify or clear its entries",
                        description="The result cache ($HELIXDYN_CACHE or ~/.cache/helixdyn) holds LTCA mesh "
-                                   "excitations and FE compliance tables. Every entry carries a checksum and the "
+                                   "excitations, FE compliance tables and gear-body element "
+                                   "stiffnesses. Every entry carries a checksum and the "
                                    "fingerprint of the code that made it, and is verified each time it is used; "
                                    "see docs/reliability.md.")
     actions = p.add_subparsers(dest="action", required=True)
@@ -34,7 +35,7 @@ def register(sub) -> None:
 
 
 def entries(folder: Path) -> list[Path]:
-    """The cache entries in `folder` (files ``ltca-*.nc`` and ``fe-*.nc``), sorted."""
+    """The cache entries in `folder` (files ``ltca-*.nc``, ``fe-*.nc`` and ``body-*.nc``), sorted."""
     return sorted(p for prefix in KINDS for p in folder.glob(f"{prefix}*.nc") if p.is_file())
 
 
@@ -55,6 +56,8 @@ def check(path: Path) -> tuple[str, str]:
     """``(state, detail)`` of one entry: ok, stale or damaged (see `result_cache.check_file`)."""
     if path.name.startswith("ltca-"):
         from ..result_cache import check_file
+    elif path.name.startswith("body-"):
+        from ..contact.fe.body_element import check_file
     else:
         from ..contact.fe.cache import check_file
     return check_file(path)

@@ -53,6 +53,11 @@ def _text(key: dict) -> str:
     return json.dumps(key, sort_keys=True)
 
 
+def entry_name(text: str) -> str:
+    """The file name of the entry of key `text` (``body-<hash16>.nc``)."""
+    return f"body-{hashlib.sha256(text.encode()).hexdigest()[:16]}.nc"
+
+
 def check_stiffness(k) -> None:
     """`DamagedEntry` unless `k` is a finite, symmetric, positive definite 6×6."""
     k = np.asarray(k, float)
@@ -90,7 +95,7 @@ def _cached(text: str, folder: str | None) -> np.ndarray:
     from ...gear.blank import BlankLayers
     from .axisymmetric import rim_stiffness_matrix
     key = json.loads(text)
-    path = cache_folder(folder) / f"body-{hashlib.sha256(text.encode()).hexdigest()[:16]}.nc"
+    path = cache_folder(folder) / entry_name(text)
     if path.exists():
         try:
             return _load(path, text)
@@ -107,6 +112,36 @@ def _cached(text: str, folder: str | None) -> np.ndarray:
     except OSError as exc:
         warnings.warn(f"could not write the gear-body cache {path}: {exc}", stacklevel=3)
     return k
+
+
+def check_file(path) -> tuple[str, str]:
+    """``(state, detail)`` of one cached element file: ``ok`` (it verifies and the current code would serve it),
+    ``stale`` (sound, but made by other FE code, another helixdyn version or file format: never served, rebuilt on
+    use) or ``damaged`` (unreadable, a key that does not match its file name, wrong checksum, a stiffness that is
+    not finite, symmetric and positive definite); `helixdyn cache verify` lists them."""
+    from pathlib import Path
+
+    import xarray as xr
+    try:
+        with xr.open_dataset(path, engine="h5netcdf") as ds:
+            text = ds.attrs.get("key")
+    except Exception as exc:  # unreadable or not our file
+        return "damaged", f"unreadable ({type(exc).__name__})"
+    try:
+        key = json.loads(text) if isinstance(text, str) else None
+    except ValueError:
+        key = None
+    if not isinstance(key, dict) or Path(path).name != entry_name(text):
+        return "damaged", "its key does not match its file name"
+    try:
+        k = _load(path, text)
+    except DamagedEntry as exc:
+        return "damaged", str(exc)
+    if key.get("format") != FORMAT or key.get("version") != VERSION or key.get("code") != code_fingerprint(*CODE):
+        return "stale", "made by other FE code, another helixdyn version or file format"
+    radii = key.get("radii") or [0.0]
+    return "ok", f"blank to {2e3 * max(radii):g} mm diameter, {key.get('divisions')} elements across, " \
+                 f"axial {k[2, 2] / 1e6:.4g} N/µm"
 
 
 def element_stiffness(layers, youngs_modulus: float, poisson_ratio: float, divisions: int = DIVISIONS,
