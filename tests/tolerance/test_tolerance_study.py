@@ -183,27 +183,40 @@ def test_two_dask_workers_give_the_same_dataset(pair, tol, study):
     assert two.attrs["workers"] == 2
 
 
-def _grids_built():
-    from helixdyn.tolerance import grid
-    return grid.BUILDS
+def _count_grids():
+    """From now on, count in this process the contact grids built (`contact.grid.contact_grid`, which
+    `StudyGrid.built` calls to build a grid); the count so far."""
+    from helixdyn.contact import grid
+    if not hasattr(grid.contact_grid, "calls"):
+        real = grid.contact_grid
+
+        def counted(*args, **kwargs):
+            counted.calls += 1
+            return real(*args, **kwargs)
+
+        counted.calls = 0
+        grid.contact_grid = counted
+    return grid.contact_grid.calls
 
 
-def test_workers_receive_the_built_grid(pair, tol, study):
+def test_workers_receive_the_built_grid(pair, tol, study, monkeypatch):
     """The grid, compliance and λ are built once, in this process, and travel built: two workers of a local
     cluster (forked from the fork server) solve every block without building a grid themselves, and give the
     samples of one process bit for bit."""
     pytest.importorskip("distributed")
+    from helixdyn.contact import grid
     from helixdyn.dynamics.parallel import close, connect
-    from helixdyn.tolerance import grid
+    real, built = grid.contact_grid, []
+    monkeypatch.setattr(grid, "contact_grid", lambda *a, **k: built.append(a) or real(*a, **k))
     client, cluster = connect(2)
     try:
-        before = grid.BUILDS
+        assert set(client.run(_count_grids).values()) == {0}
         two = run_tolerance_study(pair, tol, TORQUES, 12, model=COARSE, seed=2, scheduler=cluster.scheduler_address,
                                   block=3).dataset
-        in_workers = client.run(_grids_built)
+        in_workers = client.run(_count_grids)
     finally:
         close(client, cluster)
-    assert grid.BUILDS == before + 1
+    assert len(built) == 1
     assert len(in_workers) == 2 and set(in_workers.values()) == {0}
     for name in list(OUTPUTS) + ["lste_mesh_harmonic"]:
         np.testing.assert_array_equal(two[name].values, study.dataset[name].values, err_msg=name)

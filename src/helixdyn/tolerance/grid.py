@@ -12,8 +12,6 @@ from ..contact.ltca import face_load_factor, mesh_force
 from ..gear.deviations import ErrorSet
 
 HARMONICS = 3  # mesh harmonics of the LSTE kept per sample
-#: grids built in this process (`StudyGrid.built`): a Dask worker that received a built grid builds none
-BUILDS = 0
 
 
 class StudyGrid:
@@ -52,8 +50,6 @@ class StudyGrid:
 
     def _build(self):
         if self._built is None:
-            global BUILDS
-            BUILDS += 1
             from ..contact.grid import contact_grid, positions
             from ..contact.ltca import model_compliance
             from ..contact.positions import PositionBuilder
