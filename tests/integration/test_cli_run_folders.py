@@ -25,24 +25,44 @@ def bad_out(tmp_path, kind) -> Path:
     return {"regular file": afile, "file as parent": afile / "sub", "no such mount": Path("/proc/helixdyn-x/out")}[kind]
 
 
+REASON = {"regular file": "is a file", "file as parent": "a parent is a file", "no such mount": "no such folder"}
+
+
+def _refused(command, out, code, stdout, stderr, tmp_path):
+    """The run's refusal of a bad `out`: exit 2, one line naming --out and why, nothing printed or written."""
+    assert code == 2, stderr
+    lines = stderr.strip().splitlines()
+    assert len(lines) == 1 and "Traceback" not in stderr, stderr
+    assert lines[0].startswith(f"helixdyn {command}: error: --out: ") and str(out) in lines[0]
+    assert any(reason in lines[0] for reason in REASON.values())
+    assert stdout == ""  # no summary, no header: nothing was started
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["afile"]  # nothing written anywhere
+    assert (tmp_path / "afile").read_text() == "x"
+    return lines[0]
+
+
 # the default (full) runs: minutes of work each, so a run that computed first could not return within the bound
 @pytest.mark.parametrize("command", ["dynamics", "sweep", "study"])
-@pytest.mark.parametrize("kind", ["regular file", "file as parent", "no such mount"])
-def test_bad_out_is_one_line_exit_2_before_computing(tmp_path, command, kind):
-    out = bad_out(tmp_path, kind)
+def test_bad_out_is_one_line_exit_2_before_computing(tmp_path, command):
+    """Through the real console script (a process start each)."""
+    out = bad_out(tmp_path, "file as parent")
     t0 = time.perf_counter()
     res = run(command, "--out", str(out))
     elapsed = time.perf_counter() - t0
-    assert res.returncode == 2, res.stderr
-    lines = res.stderr.strip().splitlines()
-    assert len(lines) == 1 and "Traceback" not in res.stderr, res.stderr
-    assert lines[0].startswith(f"helixdyn {command}: error: --out: ") and str(out) in lines[0]
-    reason = {"regular file": "is a file", "file as parent": "a parent is a file", "no such mount": "no such folder"}
-    assert reason[kind] in lines[0]
-    assert res.stdout == ""  # no summary, no header: nothing was started
+    line = _refused(command, out, res.returncode, res.stdout, res.stderr, tmp_path)
+    assert REASON["file as parent"] in line
     assert elapsed < 30.0, f"{command} took {elapsed:.1f} s to refuse --out"
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["afile"]  # nothing written anywhere
-    assert (tmp_path / "afile").read_text() == "x"
+
+
+@pytest.mark.parametrize("command", ["dynamics", "sweep", "study"])
+@pytest.mark.parametrize("kind", list(REASON))
+def test_every_bad_out_is_named(tmp_path, capsys, command, kind):
+    """Each kind of bad --out, in-process (the console script's `main`)."""
+    from helixdyn.cli import main
+    out = bad_out(tmp_path, kind)
+    code = main([command, "--out", str(out)])
+    res = capsys.readouterr()
+    assert REASON[kind] in _refused(command, out, code, res.out, res.err, tmp_path)
 
 
 @pytest.mark.slow  # four commands incl. a study (about 45 s); the four-folder test of this file runs by default

@@ -69,7 +69,9 @@ def test_without_inspection_every_draw_is_kept(tmp_path):
     assert "inspection:" not in p.stdout
 
 
-@pytest.mark.parametrize("args, named", [
+#: bad input, each named in one line; the first through the console script, the rest in-process (the same `main`,
+#: without a process start each)
+BAD = [
     (("--grade", "13"), "--grade"),
     (("--pinion-grade", "-1"), "--pinion-grade"),
     (("--samples", "0"), "--samples"),
@@ -82,10 +84,29 @@ def test_without_inspection_every_draw_is_kept(tmp_path):
     (("--grade", "13", "--wheel-grade", "6"), "--grade"),
     (("--vary", "misalignment"), "--misalignment-um"),
     (("--misalignment-um", "-1", "5"), "--misalignment-um"),
-])
-def test_bad_input_is_named_and_writes_nothing(tmp_path, args, named):
-    p = run(*args, "--samples" if "--samples" not in args else "--seed", "2", "--no-figures", "--out",
-            str(tmp_path))
-    assert p.returncode != 0
+]
+
+
+def _bad_args(args, tmp_path):
+    return [*args, "--samples" if "--samples" not in args else "--seed", "2", "--no-figures", "--out", str(tmp_path)]
+
+
+def test_bad_input_through_the_console_script_is_named_and_writes_nothing(tmp_path):
+    args, named = BAD[0]
+    p = run(*_bad_args(args, tmp_path))
+    assert p.returncode == 2
     assert named in p.stderr and "Traceback" not in p.stderr, p.stderr
+    assert not list(tmp_path.iterdir())
+
+
+@pytest.mark.parametrize("args, named", BAD)
+def test_bad_input_is_named_and_writes_nothing(tmp_path, capsys, args, named):
+    from helixdyn.cli import main
+    try:
+        code = main(["tolerance", *_bad_args(args, tmp_path)])
+    except SystemExit as stop:  # argparse's refusal (the console script exits with it)
+        code = stop.code
+    assert code == 2
+    err = capsys.readouterr().err
+    assert named in err and len(err.strip().splitlines()) == 1, err
     assert not list(tmp_path.iterdir())
