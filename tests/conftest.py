@@ -12,6 +12,7 @@ default and slow runs) build the FE tables once; it must not be the user's cache
 changed while the suite ran the session says so (a warning, not a failure: another program on the machine may have
 written it; tests/integration/test_cache_isolation.py is the test).
 """
+import contextlib
 import os
 import shutil
 import tempfile
@@ -72,6 +73,44 @@ def pytest_sessionfinish(session, exitstatus):
             f"program, or a test that bypassed it)", yellow=True)
 
 
+def session_folder(tmp_path_factory) -> Path:
+    """A folder that every process of this test session shares and no other session sees: the controller's base
+    temporary folder under pytest-xdist (the workers' own are inside it), else this process's."""
+    base = tmp_path_factory.getbasetemp()
+    return base.parent if os.environ.get("PYTEST_XDIST_WORKER") else base
+
+
+@contextlib.contextmanager
+def first_of_session(tmp_path_factory, name: str):
+    """Yields (folder, done) under a lock that the processes of this session share: the first process to come
+    finds ``done`` False, makes what `name` holds in `folder` and is marked done when the block ends without an
+    error; every later one waits for the lock and finds ``done`` True (what an expensive session fixture computes
+    once, not once per pytest-xdist worker)."""
+    import fcntl
+    root = session_folder(tmp_path_factory)
+    folder, mark = root / name, root / f"{name}.done"
+    with open(root / f"{name}.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        done = mark.exists()
+        if not done:
+            shutil.rmtree(folder, ignore_errors=True)
+            folder.mkdir()
+        yield folder, done
+        mark.touch()
+
+
+def once_per_session(tmp_path_factory, name: str, make):
+    """``make()``, computed once per test session (`first_of_session`): the first process pickles it into the
+    shared folder, the others load that pickle (the same values, bit for bit)."""
+    import pickle
+    with first_of_session(tmp_path_factory, name) as (folder, done):
+        if done:
+            return pickle.loads((folder / "value.pickle").read_bytes())
+        value = make()
+        (folder / "value.pickle").write_bytes(pickle.dumps(value, protocol=pickle.HIGHEST_PROTOCOL))
+        return value
+
+
 #: short-term torque list of the paper (Figs. 5-7) and the long-term list (Figs. 11-13, 15)
 SHORT_TORQUES = (100, 300, 500, 1000, 1500, 2000, 2500)
 LONG_TORQUES = (100, 200, 300, 400, 500, 600, 2500)
@@ -88,21 +127,24 @@ def pair(case):
 
 
 @pytest.fixture(scope="session")
-def ltca_short(case):
+def ltca_short(case, tmp_path_factory):
     """Short-term errors (paper 4.1), case defaults (32 positions/mesh, 40 points/line), auto cycle (2 meshes)."""
-    return run_ltca(case, torques=SHORT_TORQUES, errors="short")
+    return once_per_session(tmp_path_factory, "ltca_short",
+                            lambda: run_ltca(case, torques=SHORT_TORQUES, errors="short"))
 
 
 @pytest.fixture(scope="session")
-def ltca_long(case):
+def ltca_long(case, tmp_path_factory):
     """Long-term errors (paper 4.2) over one revolution (20 meshes), coarse 16 positions/mesh x 20 points/line."""
-    return run_ltca(case, torques=LONG_TORQUES, errors="long", positions_per_mesh=16, points_per_line=20)
+    return once_per_session(tmp_path_factory, "ltca_long", lambda: run_ltca(
+        case, torques=LONG_TORQUES, errors="long", positions_per_mesh=16, points_per_line=20))
 
 
 @pytest.fixture(scope="session")
-def ltca_none(case):
+def ltca_none(case, tmp_path_factory):
     """Error-free flanks, case defaults, one mesh cycle."""
-    return run_ltca(case, torques=(100, 1500, 2500), errors="none")
+    return once_per_session(tmp_path_factory, "ltca_none",
+                            lambda: run_ltca(case, torques=(100, 1500, 2500), errors="none"))
 
 
 #: the sweep tests' operating torques [N m]
@@ -116,10 +158,11 @@ def ops(case, ltca_short):
 
 
 @pytest.fixture(scope="session")
-def ltca_table(case):
+def ltca_table(case, tmp_path_factory):
     """Short-term LTCA over the nonlinear force-approach torques for operating torques 100, 300, 2500 N m."""
     from helixdyn.dynamics.mesh_force import table_torques
-    return run_ltca(case, torques=table_torques([100.0, 300.0, 2500.0]), errors="short")
+    return once_per_session(tmp_path_factory, "ltca_table", lambda: run_ltca(
+        case, torques=table_torques([100.0, 300.0, 2500.0]), errors="short"))
 
 
 # ---- the report tests: ``helixdyn study`` once per case ----------------------------------------------------
@@ -132,15 +175,17 @@ QUICK_TEXTBOOK = ["--torque", "100", "200", "--positions", "8", "--speed-rpm", "
 
 @pytest.fixture(scope="session")
 def yuan_report(tmp_path_factory):
-    folder = tmp_path_factory.mktemp("study-yuan2018")
-    assert main(["study", "yuan2018", "--out", str(folder), *QUICK_YUAN]) == 0
+    """The study's report, run once per session (`first_of_session`)."""
+    with first_of_session(tmp_path_factory, "study-yuan2018") as (folder, done):
+        assert done or main(["study", "yuan2018", "--out", str(folder), *QUICK_YUAN]) == 0
     return folder / "yuan2018" / "study" / "report.html"
 
 
 @pytest.fixture(scope="session")
 def textbook_report(tmp_path_factory):
-    folder = tmp_path_factory.mktemp("study-textbook")
-    assert main(["study", "textbook_spur_rotor", "--out", str(folder), *QUICK_TEXTBOOK]) == 0
+    """The study's report, run once per session (`first_of_session`)."""
+    with first_of_session(tmp_path_factory, "study-textbook") as (folder, done):
+        assert done or main(["study", "textbook_spur_rotor", "--out", str(folder), *QUICK_TEXTBOOK]) == 0
     return folder / "textbook_spur_rotor" / "study" / "report.html"
 
 
@@ -191,6 +236,7 @@ def measured_case():
 
 
 @pytest.fixture(scope="session")
-def both(measured_case):
+def both(measured_case, tmp_path_factory):
     """LTCA of the measured set and of its shapes at 300 and 2500 N m (case grid, 20 mesh periods)."""
-    return {name: run_ltca(measured_case, torques=[300, 2500], errors=name) for name in ("measured", "shapes")}
+    return once_per_session(tmp_path_factory, "measured_both", lambda: {
+        name: run_ltca(measured_case, torques=[300, 2500], errors=name) for name in ("measured", "shapes")})

@@ -21,6 +21,22 @@ def run(*args, **kwargs):
     return subprocess.run([HELIXDYN, *args], capture_output=True, text=True, timeout=300, **kwargs)
 
 
+def in_process(*args):
+    """`run` without the process start: the console script's `main` in this process, its output captured (for
+    more cases of a refusal that `run` already shows through the real script)."""
+    import contextlib
+    import io
+
+    from helixdyn.cli import main
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        try:
+            code = main(list(args))
+        except SystemExit as stop:  # argparse's refusal
+            code = stop.code
+    return subprocess.CompletedProcess(args, code, out.getvalue(), err.getvalue())
+
+
 def one_line_error(res, *words):
     assert res.returncode == 2, res.stderr
     assert "Traceback" not in res.stderr and "usage:" not in res.stderr
@@ -42,8 +58,9 @@ def _bad_out(tmp_path, kind):
 
 @pytest.mark.parametrize("kind", ["existing file", "file as parent", "no such mount", "permission"])
 def test_bad_out_ltca_before_computing(tmp_path, kind):
+    """The first kind through the console script, the others in-process."""
     out = _bad_out(tmp_path, kind)
-    res = run("ltca", *FAST, "--out", str(out))
+    res = (run if kind == "existing file" else in_process)("ltca", *FAST, "--out", str(out))
     one_line_error(res, "--out")
     assert res.stdout == ""  # nothing computed: the summary table comes after the LTCA
 
@@ -53,7 +70,7 @@ def test_bad_out_system_commands(tmp_path, command):
     res = run(*command, "--out", str(_bad_out(tmp_path, "file as parent")))
     one_line_error(res, "--out", "a parent is a file")
     assert res.stdout == ""
-    res = run(*command, "--out", str(_bad_out(tmp_path, "permission")))
+    res = in_process(*command, "--out", str(_bad_out(tmp_path, "permission")))
     one_line_error(res, "--out", "not permitted")
 
 
@@ -131,19 +148,20 @@ def test_stale_lock_of_a_dead_run_is_taken_over(tmp_path):
 # ---- point 9: torque messages ------------------------------------------------------------------------------
 
 def test_torque_messages(tmp_path):
+    """The first through the console script, the others in-process."""
     line = one_line_error(run("ltca", "--torque", "inf"), "--torque", "finite", "inf")
     assert "got []" not in line
-    one_line_error(run("static", TEXTBOOK, "--torque", "inf"), "--torque", "finite")
-    one_line_error(run("modes", TEXTBOOK, "--torque", "-3"), "--torque", "> 0")
-    line = one_line_error(run("ltca", "--torque", "abc"), "--torque", "'abc'")
-    cli_nan = one_line_error(run("ltca", "--torque", "nan"), "--torque")
+    one_line_error(in_process("static", TEXTBOOK, "--torque", "inf"), "--torque", "finite")
+    one_line_error(in_process("modes", TEXTBOOK, "--torque", "-3"), "--torque", "> 0")
+    line = one_line_error(in_process("ltca", "--torque", "abc"), "--torque", "'abc'")
+    cli_nan = one_line_error(in_process("ltca", "--torque", "nan"), "--torque")
     case = tmp_path / "nan.toml"
     text = (resources.files("helixdyn.cases") / "yuan2018.toml").read_text()
     case.write_text(text.replace("torques_Nm = [100, 300, 500, 1000, 1500, 2000, 2500]\nerrors",
                                  "torques_Nm = [nan]\nerrors", 1))
-    file_nan = one_line_error(run("ltca", str(case), "--errors", "none"), "ltca.torques_Nm")
+    file_nan = one_line_error(in_process("ltca", str(case), "--errors", "none"), "ltca.torques_Nm")
     assert cli_nan.split("--torque: ")[1] == file_nan.split("ltca.torques_Nm: ")[1]  # the same wording
-    one_line_error(run("ltca", "--positions", "abc"), "--positions", "invalid int")
+    one_line_error(in_process("ltca", "--positions", "abc"), "--positions", "invalid int")
 
 
 # ---- point 11: small things --------------------------------------------------------------------------------
@@ -158,7 +176,7 @@ def test_small_things(tmp_path):
     rows = [ln.split()[0] for ln in res.stdout.splitlines() if ln.strip() and ln.strip()[0].isdigit()]
     assert rows == ["100", "1000", "1e+09"]  # one style for every torque
     assert "nominal contact stress" in res.stderr  # point 4 rides along
-    one_line_error(run("ltca", "--positions", "2"), "--positions", "4 .. 4096", "2")
+    one_line_error(in_process("ltca", "--positions", "2"), "--positions", "4 .. 4096", "2")
     from helixdyn import load_case, run_ltca
     from helixdyn.errors import InputError
     with pytest.raises(InputError, match="positions_per_mesh: must be an integer 4 .. 4096, got 2"):
