@@ -128,14 +128,15 @@ def test_torque_messages_are_those_of_ltca(tmp_path, capsys):
 def test_two_cases_and_two_variants_into_one_out_keep_four_complete_run_folders(tmp_path):
     """`--out DIR` is DIR/<case>/<run name>: two cases, each with its default and a ``--cycle mesh`` run, keep four
     folders, each complete (run.json lists what is there, the case and its file recorded); a case file of the same
-    name from another file is refused (exit 2, one line naming --out) unless --force."""
+    name from another file is refused (exit 2, one line naming --out) unless --force. The refusal runs through the
+    console script, the other runs in-process (the same `main`)."""
+    from helixdyn.cli import main
     out = str(tmp_path / "res")
     fast = ("--positions", "4", "--points", "8", "--torque", "300", "--no-figures")
     for case in ("yuan2018", "example"):
         for variant in ((), ("--cycle", "mesh")):
             extra = ("--no-system-deflection",) if case == "example" else ()
-            res = run("ltca", case, *fast, *extra, *variant, "--out", out)
-            assert res.returncode == 0, res.stderr
+            assert main(["ltca", case, *fast, *extra, *variant, "--out", out]) == 0
     folders = sorted(str(p.relative_to(tmp_path / "res")) for p in (tmp_path / "res").glob("*/*"))
     assert folders == ["example/ltca-grade6-analytic", "example/ltca-grade6-analytic-cycle-mesh",
                        "yuan2018/ltca-short-analytic", "yuan2018/ltca-short-analytic-cycle-mesh"]
@@ -152,7 +153,6 @@ def test_two_cases_and_two_variants_into_one_out_keep_four_complete_run_folders(
     lines = res.stderr.strip().splitlines()
     assert res.returncode == 2 and len(lines) == 1 and "--out" in lines[0] and "--force" in lines[0], res.stderr
     assert (tmp_path / "res" / "yuan2018" / "ltca-short-analytic" / "run.json").read_text() == before
-    res = run("ltca", str(copy), *fast, "--force", "--out", out)
-    assert res.returncode == 0, res.stderr
+    assert main(["ltca", str(copy), *fast, "--force", "--out", out]) == 0
     info = json.loads((tmp_path / "res" / "yuan2018" / "ltca-short-analytic" / "run.json").read_text())
     assert info["case_file"] == str(copy.resolve())
