@@ -1,4 +1,4 @@
-"""LTCA with FE tables (coarse mesh, own cache folder): the same invariants as the analytic path."""
+"""LTCA with FE tables (coarse mesh, the suite's cache): the same invariants as the analytic path."""
 import numpy as np
 import pytest
 
@@ -10,12 +10,11 @@ from helixdyn.contact.grid import contact_grid, positions
 
 
 @pytest.fixture(scope="module")
-def fe_case(tmp_path_factory):
-    mp = pytest.MonkeyPatch()
-    mp.setenv("HELIXDYN_CACHE", str(tmp_path_factory.mktemp("fe-cache")))
-    yield helixdyn.load_case("yuan2018").with_settings(compliance="fe", fe_resolution="coarse",
-                                                       positions_per_mesh=8, points_per_line=16)
-    mp.undo()
+def fe_case():
+    """yuan2018 on the coarse FE tables, from the suite's cache (tests/conftest.py): built once per session, shared
+    with the regression test's FE run."""
+    return helixdyn.load_case("yuan2018").with_settings(compliance="fe", fe_resolution="coarse",
+                                                        positions_per_mesh=8, points_per_line=16)
 
 
 def test_fe_pair_flexibility_is_reciprocal_and_positive_definite(fe_case):
