@@ -25,24 +25,44 @@ def bad_out(tmp_path, kind) -> Path:
     return {"regular file": afile, "file as parent": afile / "sub", "no such mount": Path("/proc/helixdyn-x/out")}[kind]
 
 
+REASON = {"regular file": "is a file", "file as parent": "a parent is a file", "no such mount": "no such folder"}
+
+
+def _refused(command, out, code, stdout, stderr, tmp_path):
+    """The run's refusal of a bad `out`: exit 2, one line naming --out and why, nothing printed or written."""
+    assert code == 2, stderr
+    lines = stderr.strip().splitlines()
+    assert len(lines) == 1 and "Traceback" not in stderr, stderr
+    assert lines[0].startswith(f"helixdyn {command}: error: --out: ") and str(out) in lines[0]
+    assert any(reason in lines[0] for reason in REASON.values())
+    assert stdout == ""  # no summary, no header: nothing was started
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["afile"]  # nothing written anywhere
+    assert (tmp_path / "afile").read_text() == "x"
+    return lines[0]
+
+
 # the default (full) runs: minutes of work each, so a run that computed first could not return within the bound
 @pytest.mark.parametrize("command", ["dynamics", "sweep", "study"])
-@pytest.mark.parametrize("kind", ["regular file", "file as parent", "no such mount"])
-def test_bad_out_is_one_line_exit_2_before_computing(tmp_path, command, kind):
-    out = bad_out(tmp_path, kind)
+def test_bad_out_is_one_line_exit_2_before_computing(tmp_path, command):
+    """Through the real console script (a process start each)."""
+    out = bad_out(tmp_path, "file as parent")
     t0 = time.perf_counter()
     res = run(command, "--out", str(out))
     elapsed = time.perf_counter() - t0
-    assert res.returncode == 2, res.stderr
-    lines = res.stderr.strip().splitlines()
-    assert len(lines) == 1 and "Traceback" not in res.stderr, res.stderr
-    assert lines[0].startswith(f"helixdyn {command}: error: --out: ") and str(out) in lines[0]
-    reason = {"regular file": "is a file", "file as parent": "a parent is a file", "no such mount": "no such folder"}
-    assert reason[kind] in lines[0]
-    assert res.stdout == ""  # no summary, no header: nothing was started
+    line = _refused(command, out, res.returncode, res.stdout, res.stderr, tmp_path)
+    assert REASON["file as parent"] in line
     assert elapsed < 30.0, f"{command} took {elapsed:.1f} s to refuse --out"
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["afile"]  # nothing written anywhere
-    assert (tmp_path / "afile").read_text() == "x"
+
+
+@pytest.mark.parametrize("command", ["dynamics", "sweep", "study"])
+@pytest.mark.parametrize("kind", list(REASON))
+def test_every_bad_out_is_named(tmp_path, capsys, command, kind):
+    """Each kind of bad --out, in-process (the console script's `main`)."""
+    from helixdyn.cli import main
+    out = bad_out(tmp_path, kind)
+    code = main([command, "--out", str(out)])
+    res = capsys.readouterr()
+    assert REASON[kind] in _refused(command, out, code, res.out, res.err, tmp_path)
 
 
 @pytest.mark.slow  # four commands incl. a study (about 45 s); the four-folder test of this file runs by default
@@ -108,14 +128,15 @@ def test_torque_messages_are_those_of_ltca(tmp_path, capsys):
 def test_two_cases_and_two_variants_into_one_out_keep_four_complete_run_folders(tmp_path):
     """`--out DIR` is DIR/<case>/<run name>: two cases, each with its default and a ``--cycle mesh`` run, keep four
     folders, each complete (run.json lists what is there, the case and its file recorded); a case file of the same
-    name from another file is refused (exit 2, one line naming --out) unless --force."""
+    name from another file is refused (exit 2, one line naming --out) unless --force. The refusal runs through the
+    console script, the other runs in-process (the same `main`)."""
+    from helixdyn.cli import main
     out = str(tmp_path / "res")
     fast = ("--positions", "4", "--points", "8", "--torque", "300", "--no-figures")
     for case in ("yuan2018", "example"):
         for variant in ((), ("--cycle", "mesh")):
             extra = ("--no-system-deflection",) if case == "example" else ()
-            res = run("ltca", case, *fast, *extra, *variant, "--out", out)
-            assert res.returncode == 0, res.stderr
+            assert main(["ltca", case, *fast, *extra, *variant, "--out", out]) == 0
     folders = sorted(str(p.relative_to(tmp_path / "res")) for p in (tmp_path / "res").glob("*/*"))
     assert folders == ["example/ltca-grade6-analytic", "example/ltca-grade6-analytic-cycle-mesh",
                        "yuan2018/ltca-short-analytic", "yuan2018/ltca-short-analytic-cycle-mesh"]
@@ -132,7 +153,6 @@ def test_two_cases_and_two_variants_into_one_out_keep_four_complete_run_folders(
     lines = res.stderr.strip().splitlines()
     assert res.returncode == 2 and len(lines) == 1 and "--out" in lines[0] and "--force" in lines[0], res.stderr
     assert (tmp_path / "res" / "yuan2018" / "ltca-short-analytic" / "run.json").read_text() == before
-    res = run("ltca", str(copy), *fast, "--force", "--out", out)
-    assert res.returncode == 0, res.stderr
+    assert main(["ltca", str(copy), *fast, "--force", "--out", out]) == 0
     info = json.loads((tmp_path / "res" / "yuan2018" / "ltca-short-analytic" / "run.json").read_text())
     assert info["case_file"] == str(copy.resolve())
