@@ -4,12 +4,13 @@ in positions per mesh and 2 times in points per line (docs/tables_accuracy.py co
 
 Asserted: from 3400 r/min up (the refinement's asymptotic range, tests/validation/test_ltca_refinement.py) the
 estimate bounds the true error in at least 90 % of the figures and is never below 0.4 of a true error above
-0.1 %; every figure whose
-true error exceeds 5 % is flagged, but for one at the default resolution: the RMS y acceleration of bearing 1 at
-2000 r/min, 300 N m (estimate 1.5 %, true error 5.4 %), one of the low-speed bearing accelerations whose halved
-solutions are outside the asymptotic range (the retained harmonics end below the structural modes the bearings
-feel; docs/sweep.md); at 64 positions and 80 points the estimates are smaller than at the default in the median
-(the estimate shrinks with refinement)."""
+0.1 %; every figure whose true error exceeds 5 % is flagged, at every speed; at 64 positions and 80 points the
+estimates are smaller than at the default in the median (the estimate shrinks with refinement). Measured (the
+estimate from the figures' parts, `dynamics.accuracy`): at 32/40 48 of 48 figures from 3400 r/min bounded, worst
+ratio 0.97, the 7 true errors above 5 % (all at 2000 r/min) flagged; at 64/80 48 of 48, worst ratio 1.46. The
+figures' own Richardson estimate (before) bounded 42 of 48 at 32/40 and had a worst ratio of 0.24 at 64/80: the
+harmonics' changes cancelled in a figure at the halved level (5000 r/min, 300 N m: K_v changes by 0.10, 0.45 and
+0.05 % from 16 to 32, 64 and 128 positions per mesh)."""
 import sys
 from pathlib import Path
 
@@ -40,30 +41,21 @@ def _validation(positions, points):
     return est, true, rows, ratio, fast
 
 
-@pytest.mark.parametrize("positions, points", [
-    pytest.param(32, 40, marks=pytest.mark.xfail(strict=True, reason=(
-        "open: at the default 32/40 the estimate bounds 42 of the 48 figures from 3400 r/min (87.5 %, 90 % asked) "
-        "since the loaded set's k_m and the FE gear-body element (44 of 48 before)"))),
-    (64, 80)])
+@pytest.mark.parametrize("positions, points", [(32, 40), (64, 80)])
 def test_estimates_bound_the_error_and_flag_the_real_ones(positions, points):
-    """From 3400 r/min the estimate bounds the true error of at least 90 % of the figures, and flags every true
-    error above 5 % but the one named (below 3400 r/min the harmonics' reach, not the positions, limits it)."""
+    """From 3400 r/min the estimate bounds the true error of at least 90 % of the figures, and it flags every
+    true error above 5 % at every speed."""
     est, true, rows, ratio, fast = _validation(positions, points)
     assert (est >= true)[fast].mean() >= 0.9
     missed = np.argwhere((true > 0.05) & (est <= 0.05))
     names = [(rows[i][0], rows[i][1], _accuracy_tables().FIGURES[j]) for i, j in missed]
-    assert names == ([] if positions == 64 else [(2000.0, 300.0, "a_y bearing1")])
+    assert names == []
 
 
-@pytest.mark.parametrize("positions, points", [
-    (32, 40),
-    pytest.param(64, 80, marks=pytest.mark.xfail(strict=True, reason=(
-        "open: at 64/80 the worst figure from 3400 r/min with a true error above 0.1 % has an estimate of 0.24 of "
-        "it (60 of 64 figures bounded; measured after the loaded set's k_m and the FE gear-body element)")))])
+@pytest.mark.parametrize("positions, points", [(32, 40), (64, 80)])
 def test_no_estimate_far_below_a_true_error_above_a_tenth_of_a_percent(positions, points):
     """The worst ratio estimate / true among true errors above 0.1 %: below it the reference (only twice the
-    points) and the solvers' tolerances are of the error's size (at 64/80 the misses were true errors of
-    0.03-0.09 % before the two physics changes)."""
+    points) and the solvers' tolerances are of the error's size."""
     est, true, rows, ratio, fast = _validation(positions, points)
     assert ratio[fast & (true > 1e-3)].min() > 0.4
 

@@ -15,10 +15,13 @@ line (32 positions), and at 128 positions and 160 points as the reference. Asser
   speed): there the estimate's second order is not conservative for the positions' share;
 - from the middle speed up, the estimate at the default resolution (32 positions, 40 points) is at least the true
   error (against the reference) for 90 % of the figures, and every figure whose true error exceeds 5 % is
-  flagged; at the lowest speed (2000 and 1500 r/min), where the retained harmonics end below the structural modes
-  the bearings feel (docs/sweep.md, "Note on accelerations"), the halved solutions are outside the asymptotic
-  range and the estimate is not a bound (yuan2018 15 of 22, the 20/40 pair 7 of 22), but it flags at least 80 %
-  of the figures whose true error exceeds 5 % (10 of 11 and 12 of 14).
+  flagged (measured: yuan2018 44 of 44, the 20/40 pair 43 of 44, worst ratios 1.06 and 0.99); at the lowest
+  speed (2000 and 1500 r/min), where the retained harmonics end below the structural modes the bearings feel
+  (docs/sweep.md, "Note on accelerations"), the halved solutions are outside the asymptotic range and the
+  estimate is not asserted to bound (yuan2018 20 of 22, the 20/40 pair 19 of 22), but it flags at least 80 % of
+  the figures whose true error exceeds 5 % (13 of 13 and 15 of 15). The 20/40 pair's positions converge at about
+  first order (the median above): the estimate bounds them because it sums each harmonic's change of energy
+  (`dynamics.accuracy`), not because second order holds there.
 
 Before the partial face slices at the ends of the zone of action (`contact.grid`), the same refinements gave no
 order (changes up and down) and bearing accelerations moving by 15–37 % at 2000 r/min. The measured numbers are
@@ -112,11 +115,7 @@ def test_headline_figures_converge(name):
             assert 1.5 <= np.median(order) <= 3.0
 
 
-@pytest.mark.parametrize("name", ["yuan2018", pytest.param("family 20/40 b15", marks=pytest.mark.xfail(
-    strict=True, reason="since the LTCA's k_m is the loaded set's secant stiffness (docs/ltca.md): from the middle "
-    "speed the estimate bounds the true error for 75 % of the 20/40 pair's figures (asks 90 %); a point entering "
-    "contact now adds its stiffness as its load's tenth power (the Palmgren secant), steeper than the per-point "
-    "Eq. 2 on the coupled compliance, and the positions converge more slowly there"))])
+@pytest.mark.parametrize("name", ["yuan2018", "family 20/40 b15"])
 def test_estimates_bound_the_true_error_in_the_asymptotic_range(name):
     values, estimates, rows = _measured("yuan2018" if name == "yuan2018" else "family")
     fine, default = values[(4 * POSITIONS, 4 * POINTS)], values[(POSITIONS, POINTS)]

@@ -12,23 +12,35 @@ same operating point are computed with it:
 - **b** — as a, with the LTCA at half the points per contact line as well (an LTCA at N/2 positions and half
   the points: a few per cent of the run's LTCA time).
 
-The estimate of a headline figure f is
+The estimate compares the figures' *parts* between the levels, not only the figures, so that errors of different
+harmonics or instants cannot cancel in it. With the Richardson factor r = F_s / (2^p − 1), p = ORDER = 2,
+F_s = SAFETY = 1.25 (the safety factor of Roache's grid convergence index for an order verified by three-level
+refinement studies; Roache, J. Fluids Eng. 116:405, 1994):
 
-    ε(f) = F_s (|f − f_a| + |f_a − f_b|) / (2^p − 1),   p = ORDER = 2,   F_s = SAFETY = 1.25,
+- an **RMS** (mean removed: DTE, mesh force, accelerations) is the root of the sum of its harmonics' energies
+  e_n = 2|X_n|² (Parseval). Each harmonic's energy converges on its own, so the estimate bounds the change of the
+  mean square by E = r Σ_n (|e_n − e_a,n| + |e_a,n − e_b,n|) and gives ε = f − √max(f² − E, 0), the larger of the
+  two deviations of √(f² ± E) from f (≈ E / 2f when small). A harmonic that a coarse solution lacks (beyond its
+  Nyquist limit or its retained harmonics) counts with its whole energy;
+- an **extreme** of the mesh force over the LTCA positions (largest and least W, K_v = max W / P) changes by no
+  more than the largest change of W at any position: ε = r (max_j |W_j − W_a,j| + max_j |W_a,j − W_b,j|) over the
+  positions the levels share (a's, every other of the run's);
+- any other figure (fractions of the period) by its own change: ε = r (|f − f_a| + |f_a − f_b|).
 
-the Richardson estimate of each resolution's share with the safety factor of Roache's grid convergence index for an
-order verified by three-level refinement studies (Roache, J. Fluids Eng. 116:405, 1994). Second order is what the
-figures show (tests/validation/test_ltca_refinement.py, 32 → 64 → 128 positions per mesh and 40 → 80 → 160 points
-per line: median observed orders 1.96 and 1.82 on the paper case, 2.39 in the points on a 20/40 β 15° pair): a face
-slice crossing an end of the zone of action is in contact with the share of its segment inside the zone
-(`contact.grid`), so k_m and e_m are continuous in the pinion angle, with kinks where a line's end passes a corner
-of the zone, not steps. Not covered: on that 20/40 pair the positions' share converges at about first order (median
-1.18), and at low speed (≲ 2000 r/min) the retained harmonics end below the structural modes the bearings feel, so
-the halved solutions are outside the asymptotic range and the bearing accelerations' estimate is not a bound there.
-The second term is measured at the coarse positions, so that it costs two half-resolution solves, not one at full
-resolution. It is validated against 4× finer solutions in tests/validation/test_error_estimates.py (docs/dynamics.md
-lists the numbers). The estimate does not cover model errors (compliance model, damping values): only what refining
-the discretisation would change.
+The first two are at least the third (the larger is taken), so the estimate is never below the figure's own
+Richardson estimate. Why not the figure's change alone: on the paper case
+at 5000 r/min and 300 N m the positions' sequence 16 → 32 → 64 → 128 changes K_v by 0.10, 0.45 and 0.05 % — the
+figure is outside its asymptotic range while each harmonic of the DTE is inside it, and the harmonics' changes
+cancel in the figure at the halved level (tests/validation/test_error_estimates.py, docs/dynamics.md).
+
+Second order is what the figures show (tests/validation/test_ltca_refinement.py, 32 → 64 → 128 positions per
+mesh and 40 → 80 → 160 points per line: median observed orders 1.96 and 1.82 on the paper case, 2.39 in the points
+on a 20/40 β 15° pair): a face slice crossing an end of the zone of action is in contact with the share of its
+segment inside the zone (`contact.grid`), so k_m and e_m are continuous in the pinion angle. On that 20/40 pair the
+positions' share converges at about first order (median 1.18): a point entering contact adds its stiffness as its
+load's tenth power, steep near the entry. The second term is measured at the coarse positions, so that it costs two
+half-resolution solves, not one at full resolution. The estimate does not cover model errors (compliance model,
+damping values): only what refining the discretisation would change.
 
 Stored next to each figure as ``<name>_error`` in the figure's unit. A figure is *flagged* when its estimate
 exceeds `THRESHOLD` (5 %) of its reference: the figure itself, the static mesh force for the least mesh force
@@ -39,16 +51,18 @@ from __future__ import annotations
 import numpy as np
 
 __all__ = ["ORDER", "SAFETY", "THRESHOLD", "DESCRIPTION", "coarse_excitation", "coarse_settings", "estimate",
-           "add_errors", "relative_error", "flags", "flagged", "with_error"]
+           "harmonic_energies", "rms_error", "extreme_error", "add_errors", "relative_error", "flags", "flagged",
+           "with_error"]
 
 ORDER = 2  # order of convergence in each halved resolution (measured: module docstring)
 SAFETY = 1.25  # safety factor on the Richardson estimate (Roache's GCI, order verified by refinement)
 THRESHOLD = 0.05  # relative estimate above which a figure is flagged
 #: reference of the relative estimate: a variable of the same Dataset; None: the estimate itself (a fraction)
 REFERENCE = {"min_mesh_force": "static_mesh_force", "contact_loss_fraction": None, "separation_fraction": None}
-DESCRIPTION = ("1.25 (|f - f_a| + |f_a - f_b|) / 3 (Richardson, second order, safety factor 1.25): f_a with every "
-               "other LTCA position (and the solver's resolution halved with it), f_b also with half the LTCA points "
-               "per contact line")
+DESCRIPTION = ("Richardson, second order, safety factor 1.25, on the figure's parts: an RMS from its harmonics' "
+               "energies, an extreme of W from W at every shared LTCA position, else 1.25 (|f - f_a| + |f_a - f_b|) "
+               "/ 3; f_a with every other LTCA position (and the solver's resolution halved with it), f_b also with "
+               "half the LTCA points per contact line")
 
 
 def coarse_excitation(excitation):
@@ -94,13 +108,77 @@ def estimate(fine, a, b=None):
     return out
 
 
-def add_errors(ds, a, b, names, parts=("positions", "points per line")):
+def harmonic_energies(x, periods=1):
+    """Energies e_n = 2|X_n|² of the harmonics n = 1, 2, ... of the excitation cycle (axis 0; n = 0, the mean,
+    is 0) of a record ``x`` of ``periods`` whole cycles sampled uniformly along axis 0: Σ_n e_n is the mean square
+    of x with its mean removed (Parseval; the Nyquist bin once)."""
+    x = np.asarray(x, float)
+    periods = max(int(periods), 1)
+    if periods > 1 and x.shape[0] % periods == 0:  # a periodic record: one cycle, the periods averaged
+        x = x.reshape((periods, x.shape[0] // periods) + x.shape[1:]).mean(axis=0)
+    n = x.shape[0]
+    e = 2.0 * np.abs(np.fft.rfft(x, axis=0) / n) ** 2
+    e[0] = 0.0
+    if n % 2 == 0:
+        e[-1] /= 2.0
+    return e
+
+
+def _padded(*arrays):
+    n = max(a.shape[0] for a in arrays)
+    return [np.concatenate([a, np.zeros((n - a.shape[0],) + a.shape[1:])]) for a in arrays]
+
+
+def rms_error(fine, a, b=None):
+    """ε of an RMS from the harmonic energies (`harmonic_energies`, axis 0; a harmonic missing from a shorter
+    array has none) of the run and of the coarse solutions a and b (b may be None): E = r Σ_n (|e_n − e_a,n| +
+    |e_a,n − e_b,n|), ε = f − √max(f² − E, 0) with f² = Σ_n e_n (module doc), at least the figure's own
+    `estimate`."""
+    parts = _padded(*[np.asarray(e, float) for e in (fine, a) + (() if b is None else (b,))])
+    scale = SAFETY / (2.0 ** ORDER - 1.0)
+    E = scale * sum(np.abs(p - q).sum(axis=0) for p, q in zip(parts[:-1], parts[1:]))
+    f, rms = np.sqrt(parts[0].sum(axis=0)), [np.sqrt(p.sum(axis=0)) for p in parts]
+    own = estimate(rms[0], rms[1], None if b is None else rms[2])
+    return np.maximum(f - np.sqrt(np.maximum(f ** 2 - E, 0.0)), own)
+
+
+def _shared(x, y):
+    """x and y at the samples they share: the longer every k-th sample when its length is k times the
+    shorter's, else None."""
+    long_, short = (x, y) if x.shape[0] >= y.shape[0] else (y, x)
+    if short.shape[0] == 0 or long_.shape[0] % short.shape[0]:
+        return None
+    step = long_.shape[0] // short.shape[0]
+    return (x[::step], y) if long_ is x else (x, y[::step])
+
+
+def extreme_error(fine, a, b=None, extreme=np.max):
+    """ε of an extreme (``extreme`` over axis 0) of a record sampled at the LTCA positions, from the run's record
+    and the coarse solutions' (b may be None): r (max_j |W_j − W_a,j| + max_j |W_a,j − W_b,j|) over the positions
+    each pair shares, at least the figure's own `estimate`; the figure's own alone where a pair shares none."""
+    levels = [np.asarray(w, float) for w in (fine, a) + (() if b is None else (b,))]
+    values = [extreme(w, axis=0) for w in levels]
+    own = estimate(values[0], values[1], None if b is None else values[2])
+    scale, change = SAFETY / (2.0 ** ORDER - 1.0), 0.0
+    for x, y in zip(levels[:-1], levels[1:]):
+        pair = _shared(x, y)
+        if pair is None:
+            return own
+        change = change + np.max(np.abs(pair[0] - pair[1]), axis=0)
+    return np.maximum(scale * change, own)
+
+
+def add_errors(ds, a, b, names, parts=("positions", "points per line"), parts_errors=None):
     """``<name>_error`` for every name in ``names`` from the coarse Datasets ``a`` and ``b`` (b may be None), in
-    place: same dims and unit as the figure. Returns ``ds``."""
+    place: same dims and unit as the figure; ``parts_errors`` (name -> array of the figure's shape) holds the
+    estimates from the figures' parts (`rms_error`, `extreme_error`), used for those names. Returns ``ds``."""
+    parts_errors = parts_errors or {}
     for name in names:
         if name not in ds or a is None or name not in a:
             continue
-        err = estimate(ds[name], a[name], None if b is None or name not in b else b[name])
+        err = parts_errors.get(name)
+        if err is None:
+            err = estimate(ds[name], a[name], None if b is None or name not in b else b[name])
         unit = ds[name].attrs.get("units", "1")
         ds[f"{name}_error"] = (ds[name].dims, np.asarray(err, float), {
             "units": unit, "long_name": f"error of {name}",

@@ -9,7 +9,9 @@ from __future__ import annotations
 import time
 import warnings
 
-from .accuracy import add_errors, coarse_excitation, coarse_settings
+import numpy as np
+
+from .accuracy import add_errors, coarse_excitation, coarse_settings, extreme_error, harmonic_energies, rms_error
 
 __all__ = ["coarse_excitations", "coarse_ltca_b", "add_dynamics_errors", "DYNAMIC_FIGURES", "coarse_points",
            "SWEEP_FIGURES"]
@@ -62,19 +64,21 @@ def coarse_excitations(ops, case=None, errors=None, *, cache=None, ltca_settings
 
 
 def add_dynamics_errors(ds, ops, solve, case=None, errors=None, *, harmonics=None, cache=None, ltca_settings=None,
-                        coarse_ltca=None, tangent=False):
+                        coarse_ltca=None, tangent=False, responses=None):
     """``<figure>_error`` of `DYNAMIC_FIGURES` in the `run_dynamics` Dataset ``ds``, in place: each operating point
     of ``ops`` solved again with the excitations of a and b (`coarse_excitations`) by ``solve(system)`` (the run's
-    solver at half its resolution; warnings are the run's own and are not repeated)."""
+    solver at half its resolution; warnings are the run's own and are not repeated). The RMS figures and the
+    extremes of W are estimated from their parts (`accuracy.rms_error`, `accuracy.extreme_error`): the records
+    in ``ds`` and the mesh force at the LTCA positions of the run's ``responses`` (one per torque)."""
     import xarray as xr
 
     from .outputs import response_outputs
     t0 = time.perf_counter()
     pairs = coarse_excitations(ops, case, errors, cache=cache, ltca_settings=ltca_settings, ltca_b=coarse_ltca,
                                tangent=tangent)
-    solved = []
+    solved, records = [], []
     for which in (0, 1):
-        outs = []
+        outs, recs = [], []
         for op, ex in zip(ops, (p[which] for p in pairs)):
             if ex is None:
                 outs = None
@@ -87,10 +91,41 @@ def add_dynamics_errors(ds, ops, solve, case=None, errors=None, *, harmonics=Non
                                    static_bearing_forces=op["static"].bearing_forces if op["static"] else None,
                                    excitation_period=system.period_time)
             outs.append(out[[n for n in DYNAMIC_FIGURES + ("static_mesh_force",) if n in out]])
+            recs.append(_records(out, resp))
         solved.append(None if outs is None else xr.concat(outs, dim="torque").assign_coords(torque=ds.torque))
-    add_errors(ds, solved[0], solved[1], DYNAMIC_FIGURES)
+        records.append(None if outs is None else recs)
+    parts = None
+    if responses is not None and records[0] is not None:
+        fine = [_records(ds.isel(torque=i), r) for i, r in enumerate(responses)]
+        parts = _parts_errors(ds, fine, records[0], records[1])
+    add_errors(ds, solved[0], solved[1], DYNAMIC_FIGURES, parts_errors=parts)
     ds.attrs["error_estimate_seconds"] = time.perf_counter() - t0
     return ds
+
+
+def _records(out, resp):
+    """The parts of one torque's figures: harmonic energies of the DTE, the mesh force and the accelerations
+    (`accuracy.harmonic_energies`), and W at the LTCA positions (the record's W without them)."""
+    periods = int(out.attrs.get("record_periods", 1))
+    at = getattr(resp, "position_force", None)
+    return {"dte_rms": harmonic_energies(out.dte.values, periods),
+            "mesh_force_rms": harmonic_energies(out.mesh_force.values, periods),
+            "acceleration_rms": harmonic_energies(out.acceleration.values, periods),
+            "W": np.asarray(out.mesh_force.values if at is None else at, float)}
+
+
+def _parts_errors(ds, fine, a, b):
+    """name -> estimate (torque-first array of the figure's shape) of the RMS figures and the extremes of W from
+    the per-torque parts of the run (``fine``) and of the coarse solutions a and b (b may be None)."""
+    out = {}
+    for name in ("dte_rms", "mesh_force_rms", "acceleration_rms"):
+        out[name] = np.array([rms_error(f[name], x[name], None if b is None else b[i][name])
+                              for i, (f, x) in enumerate(zip(fine, a))])
+    for name, extreme in (("max_mesh_force", np.max), ("min_mesh_force", np.min)):
+        out[name] = np.array([extreme_error(f["W"], x["W"], None if b is None else b[i]["W"], extreme)
+                              for i, (f, x) in enumerate(zip(fine, a))])
+    out["dynamic_factor"] = out["max_mesh_force"] / np.asarray(ds.static_mesh_force.values, float)
+    return out
 
 
 def coarse_points(ops, ltca_b=None):

@@ -227,7 +227,8 @@ def run_dynamics(case, speed_rpm=None, torques=None, errors=None, solver="hb", h
         add_dynamics_errors(ds, ops, lambda system: _solve(
             system, key, harmonics=half, samples=None, steps_per_mesh=max(int(steps_per_mesh) // 2, 4), alpha=alpha,
             stability=False, tolerance=tolerance, max_periods=max_periods), case, errors, harmonics=half,
-            cache=cache, ltca_settings=ltca_settings, coarse_ltca=coarse_ltca, tangent=secant_k is not None)
+            cache=cache, ltca_settings=ltca_settings, coarse_ltca=coarse_ltca, tangent=secant_k is not None,
+            responses=[i["resp"] for i in info])
         ds.attrs["run_seconds"] = _time.perf_counter() - start
     return ds
 
