@@ -247,7 +247,8 @@ def _sweep_linear(case, speeds, torques, es, ltca, harmonics, samples_per_mesh, 
     solve_seconds = _time.perf_counter() - t_solve
     ds = _assemble(case, ltca, es, torques, speeds, [c[0] for c in contexts], ops, tasks, results, hist)
     if error_estimate:
-        _add_errors(ds, speeds, tasks, results)
+        from .sweep_errors import add_sweep_errors
+        add_sweep_errors(ds, speeds, tasks, results, [c[0].static_force for c in contexts])
     ds.attrs["mesh_stiffness_model"] = mesh_stiffness
     if tangent:
         from .outputs import NORMAL
@@ -370,44 +371,3 @@ def _with_histories(ds, hist, histories, angles, nt):
     ds["mesh_force_history"] = (("torque", "history_speed", "sample"), wh,
                                 {"units": "N", **normal, "long_name": "mesh force over one period"})
     return ds
-
-
-def _add_errors(ds, speeds, tasks, results):
-    """``<figure>_error`` of `coarse.SWEEP_FIGURES` and ``error_flagged`` from the blocks' coarse solutions."""
-    import xarray as xr
-
-    from .accuracy import THRESHOLD, add_errors, relative_error
-    from .coarse import SWEEP_FIGURES
-    pos = {float(s): j for j, s in enumerate(speeds)}
-    solved = []
-    for which in (0, 1):
-        if any(r[3][which] is None for r in results):
-            solved.append(None)
-            continue
-        data = {k: np.full(ds.rms_dte.shape, np.nan) for k in QUANTITIES}
-        acc = np.full(ds.bearing_acceleration_rms.shape, np.nan)
-        for (i, (block, _)), r in zip(tasks, results):
-            out, a = r[3][which]
-            cols = [pos[float(s)] for s in block]
-            for k in QUANTITIES:
-                data[k][i, cols] = out[k]
-            acc[i, cols] = a
-        dims = ds.rms_dte.dims
-        solved.append(xr.Dataset({**{k: (dims, v) for k, v in data.items()},
-                                  "bearing_acceleration_rms": (ds.bearing_acceleration_rms.dims, acc)}))
-    add_errors(ds, solved[0], solved[1], SWEEP_FIGURES)
-    kept = [(k, x) for k, x in zip(("a", "b"), solved) if x is not None]  # the coarse maps, for the peaks' estimates
-    if kept:
-        ds["rms_dte_coarse"] = (("coarse",) + ds.rms_dte.dims, np.stack([x.rms_dte.values for _, x in kept]), {
-            "units": "m", "long_name": "RMS DTE of the coarse solutions",
-                          "description": "RMS DTE of the error estimate's coarse solutions (a: every other LTCA "
-                                       "position; b: also half the points per line)"})
-        ds.coords["coarse"] = ("coarse", [k for k, _ in kept])
-    names = [n for n in SWEEP_FIGURES if f"{n}_error" in ds]
-    flag = np.zeros(ds.rms_dte.shape, bool)
-    for n in names:
-        rel = np.asarray(relative_error(ds, n) > THRESHOLD)
-        flag |= rel if rel.ndim == 2 else rel.reshape(rel.shape[:2] + (-1,)).any(axis=-1)
-    ds["error_flagged"] = (ds.rms_dte.dims, flag, {"units": "1", "long_name": "error estimate above the limit",
-                                                                 "description": f"a headline figure's estimated "
-                                                   f"numerical error exceeds {THRESHOLD:.0%} ({', '.join(names)})"})

@@ -28,6 +28,7 @@ from .reduced import (
     state_space,
     state_space_pays,
 )
+from .sweep_errors import figure_parts
 
 __all__ = ["TorqueContext", "build_context", "solve_speed", "solve_speeds", "QUANTITIES",
            "SWEEP_SAMPLES_PER_MESH"]
@@ -291,9 +292,10 @@ def _solve(D, b):
     return spla.splu(D, permc_spec="MMD_AT_PLUS_A").solve(b)
 
 
-def solve_speeds(ctx: TorqueContext, speeds_rpm, history_speeds=()):
+def solve_speeds(ctx: TorqueContext, speeds_rpm, history_speeds=(), parts=False):
     """The steady state at each speed of a block, batched over the speeds: (scalars dict of arrays,
-    acc (n_s, n_b, 3), histories {speed: (dte, mesh_force)})."""
+    acc (n_s, n_b, 3), histories {speed: (dte, mesh_force)}); with ``parts`` also the figures' parts of the error
+    estimate (`sweep_errors.figure_parts`)."""
     speeds = np.asarray(speeds_rpm, float).ravel()
     omegas = speeds * 2.0 * np.pi / 60.0
     with single_blas_thread():
@@ -301,9 +303,10 @@ def solve_speeds(ctx: TorqueContext, speeds_rpm, history_speeds=()):
         g, U = receptances(ctx, omegas, red)
         delta, r = balance(ctx, g)
         out, acc, dte, W = figures(ctx, delta, r, U, omegas * ctx.order)
+        extra = figure_parts(ctx, delta, r, U, omegas * ctx.order, W) if parts else None
     hist = set(float(x) for x in history_speeds)
     histories = {float(s): (dte[i], W[i]) for i, s in enumerate(speeds) if float(s) in hist}
-    return out, acc, histories
+    return (out, acc, histories, extra) if parts else (out, acc, histories)
 
 
 def block_reduction(ctx: TorqueContext, speeds_rpm) -> ReducedSystem | None:
@@ -322,7 +325,11 @@ def block_reduction(ctx: TorqueContext, speeds_rpm) -> ReducedSystem | None:
 def _block(contexts, speeds, history_speeds):
     """One task (module level, so Dask can ship it): the (run, a, b) contexts of a torque and a run of
     consecutive speeds; a and b — the coarse solutions of the error estimate (`accuracy`), None when absent — are
-    solved at the same speeds. Returns (scalars, acc, histories, [(scalars, acc) of a, of b or None])."""
+    solved at the same speeds. Returns (scalars, acc, histories, [the run's figure parts, (scalars, acc, parts) of
+    a, of b]; each None without its coarse solution)."""
     ctx, *coarse = contexts
-    out, acc, histories = solve_speeds(ctx, speeds, history_speeds)
-    return out, acc, histories, [None if c is None else solve_speeds(c, speeds)[:2] for c in coarse]
+    if all(c is None for c in coarse):
+        return (*solve_speeds(ctx, speeds, history_speeds), [None] * (1 + len(coarse)))
+    out, acc, histories, parts = solve_speeds(ctx, speeds, history_speeds, parts=True)
+    solved = [None if c is None else solve_speeds(c, speeds, parts=True) for c in coarse]
+    return out, acc, histories, [parts] + [None if x is None else (x[0], x[1], x[3]) for x in solved]
