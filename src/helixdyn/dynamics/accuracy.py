@@ -28,10 +28,13 @@ refinement studies; Roache, J. Fluids Eng. 116:405, 1994):
 - any other figure (fractions of the period) by its own change: ε = r (|f − f_a| + |f_a − f_b|).
 
 The first two are at least the third (the larger is taken), so the estimate is never below the figure's own
-Richardson estimate. Why not the figure's change alone: on the paper case
-at 5000 r/min and 300 N m the positions' sequence 16 → 32 → 64 → 128 changes K_v by 0.10, 0.45 and 0.05 % — the
-figure is outside its asymptotic range while each harmonic of the DTE is inside it, and the harmonics' changes
-cancel in the figure at the halved level (tests/validation/test_error_estimates.py, docs/dynamics.md).
+Richardson estimate. `run.run_dynamics` (harmonic balance and Newmark) and the linear sweep (`sweep_errors`)
+estimate from the parts; the nonlinear sweep (`nonlinear_sweep`) and the resonance speeds compare the figures
+themselves. Why not the figure's change alone: on the paper case at 5000 r/min and 300 N m the positions'
+sequence 16 → 32 → 64 → 128 changes K_v by 0.10, 0.45 and 0.05 % — the figure is outside its asymptotic range,
+and the changes of its harmonics cancel in it at the halved level (tests/validation/test_error_estimates.py,
+docs/dynamics.md). Not covered either way: an error that grows from the halved solutions to the run, which they
+share (docs/dynamics.md: the 30/60 m_n 3 pair at the default resolution).
 
 Second order is what the figures show (tests/validation/test_ltca_refinement.py, 32 → 64 → 128 positions per
 mesh and 40 → 80 → 160 points per line: median observed orders 1.96 and 1.82 on the paper case, 2.39 in the points
