@@ -54,8 +54,8 @@ from __future__ import annotations
 import numpy as np
 
 __all__ = ["ORDER", "SAFETY", "THRESHOLD", "DESCRIPTION", "coarse_excitation", "coarse_settings", "estimate",
-           "harmonic_energies", "rms_error", "extreme_error", "add_errors", "relative_error", "flags", "flagged",
-           "with_error"]
+           "harmonic_energies", "rms_error", "extreme_error", "add_errors", "add_flagged", "relative_error", "flags",
+           "flagged", "with_error"]
 
 ORDER = 2  # order of convergence in each halved resolution (measured: module docstring)
 SAFETY = 1.25  # safety factor on the Richardson estimate (Roache's GCI, order verified by refinement)
@@ -210,6 +210,21 @@ def flags(ds, names):
 def flagged(ds, names) -> list[str]:
     """The figures of ``names`` flagged anywhere in ``ds``."""
     return [n for n, f in flags(ds, names).items() if bool(np.any(f))]
+
+
+def add_flagged(ds, names, reference="rms_dte"):
+    """``error_flagged`` in ``ds``, in place, on the dims of ``ds[reference]``: True where the relative estimate of
+    any figure of ``names`` exceeds `THRESHOLD` (a figure with more dims: any of its further entries)."""
+    shape = ds[reference].shape
+    flag = np.zeros(shape, bool)
+    names = [n for n in names if f"{n}_error" in ds]
+    for n in names:
+        rel = np.asarray(relative_error(ds, n) > THRESHOLD)
+        flag |= rel if rel.ndim == len(shape) else rel.reshape(rel.shape[:len(shape)] + (-1,)).any(axis=-1)
+    ds["error_flagged"] = (ds[reference].dims, flag, {
+        "units": "1", "long_name": "error estimate above the limit",
+        "description": f"a headline figure's estimated numerical error exceeds {THRESHOLD:.0%} ({', '.join(names)})"})
+    return ds
 
 
 def with_error(value, error, scale=1.0, spec=".4g", reference=None) -> str:

@@ -206,7 +206,7 @@ def _add_errors(ds, directions, tasks, results, parts):
     """``<figure>_error``, ``rms_dte_coarse`` and ``error_flagged`` from the coarse solutions of every speed."""
     import xarray as xr
 
-    from .accuracy import THRESHOLD, add_errors, relative_error
+    from .accuracy import add_errors, add_flagged
     from .coarse import SWEEP_FIGURES
     keys = NL_QUANTITIES + ("bearing_acceleration_rms",)
     solved = []
@@ -220,11 +220,4 @@ def _add_errors(ds, directions, tasks, results, parts):
                       "description": "RMS DTE of the error estimate's coarse solutions (a: every other LTCA position "
                                    "and half the steps; b: also half the points per line)"})
     ds.coords["coarse"] = ("coarse", ["a", "b"][:parts])
-    flag = np.zeros(ds.rms_dte.shape, bool)
-    names = [n for n in SWEEP_FIGURES if f"{n}_error" in ds]
-    for n in names:
-        rel = np.asarray(relative_error(ds, n) > THRESHOLD)
-        flag |= rel if rel.ndim == 3 else rel.reshape(rel.shape[:3] + (-1,)).any(axis=-1)
-    ds["error_flagged"] = (ds.rms_dte.dims, flag, {"units": "1", "long_name": "error estimate above the limit",
-                                                                 "description": f"a headline figure's estimated "
-                                                   f"numerical error exceeds {THRESHOLD:.0%} ({', '.join(names)})"})
+    add_flagged(ds, SWEEP_FIGURES)

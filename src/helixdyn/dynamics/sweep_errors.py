@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .accuracy import THRESHOLD, add_errors, extreme_error, harmonic_energies, relative_error, rms_error
+from .accuracy import add_errors, add_flagged, extreme_error, harmonic_energies, rms_error
 from .coarse import SWEEP_FIGURES
 
 __all__ = ["figure_parts", "add_sweep_errors"]
@@ -85,11 +85,4 @@ def add_sweep_errors(ds, speeds, tasks, results, static_forces):
                           "description": "RMS DTE of the error estimate's coarse solutions (a: every other LTCA "
                                        "position; b: also half the points per line)"})
         ds.coords["coarse"] = ("coarse", [k for k, _ in kept])
-    names = [n for n in SWEEP_FIGURES if f"{n}_error" in ds]
-    flag = np.zeros(ds.rms_dte.shape, bool)
-    for n in names:
-        rel = np.asarray(relative_error(ds, n) > THRESHOLD)
-        flag |= rel if rel.ndim == 2 else rel.reshape(rel.shape[:2] + (-1,)).any(axis=-1)
-    ds["error_flagged"] = (ds.rms_dte.dims, flag, {"units": "1", "long_name": "error estimate above the limit",
-                                                                 "description": f"a headline figure's estimated "
-                                                   f"numerical error exceeds {THRESHOLD:.0%} ({', '.join(names)})"})
+    add_flagged(ds, SWEEP_FIGURES)
