@@ -83,7 +83,8 @@ FAMILY_SPEEDS = (1500.0, 4000.0, 9000.0)
 @functools.cache
 def family_validation(pair):
     """(estimate, true error, rows (speed, torque)) of `FIGURES` at 32 positions and 40 points against 128 and 160,
-    for a family pair at its light and heavy torque (tests/validation/test_dynamics_families.py)."""
+    for a family pair at its light and heavy torque (tests/validation/test_dynamics_families.py); the LTCAs from
+    the result cache (``$HELIXDYN_CACHE``)."""
     import sys
     from pathlib import Path
     sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "validation"))
@@ -98,9 +99,10 @@ def family_validation(pair):
         warnings.simplefilter("ignore")
         for rpm in FAMILY_SPEEDS:
             run = run_dynamics(case, speed_rpm=rpm, torques=list(torques), errors="short", stability=False,
-                               ltca_settings={"positions_per_mesh": 32, "points_per_line": 40})
+                               cache="default", ltca_settings={"positions_per_mesh": 32, "points_per_line": 40})
             ref = run_dynamics(case, speed_rpm=rpm, torques=list(torques), errors="short", stability=False,
-                               error_estimate=False, ltca_settings={"positions_per_mesh": 128, "points_per_line": 160})
+                               error_estimate=False, cache="default",
+                               ltca_settings={"positions_per_mesh": 128, "points_per_line": 160})
             for t in torques:
                 v, e, r = _figures(run.sel(torque=t))
                 w, _, _ = _figures(ref.sel(torque=t))
