@@ -10,7 +10,9 @@ estimate from the figures' parts, `dynamics.accuracy`): at 32/40 48 of 48 figure
 ratio 0.97, the 7 true errors above 5 % (all at 2000 r/min) flagged; at 64/80 48 of 48, worst ratio 1.46. The
 figures' own Richardson estimate (before) bounded 42 of 48 at 32/40 and had a worst ratio of 0.24 at 64/80: the
 harmonics' changes cancelled in a figure at the halved level (5000 r/min, 300 N m: K_v changes by 0.10, 0.45 and
-0.05 % from 16 to 32, 64 and 128 positions per mesh)."""
+0.05 % from 16 to 32, 64 and 128 positions per mesh). The same claims over two unlike pairs of the family
+(``estimate-validation-family``, against 128 positions and 160 points): the 20/40 m_n 6 β 15° pair meets them
+(31 of 32); the 30/60 m_n 3 β 25° pair does not (strict xfail, the cause in its reason)."""
 import sys
 from pathlib import Path
 
@@ -64,3 +66,22 @@ def test_estimates_shrink_with_refinement():
     tables = _accuracy_tables()
     default, fine = tables.validation(32, 40)[0], tables.validation(64, 80)[0]
     assert np.median(fine) < 0.5 * np.median(default)
+
+
+@pytest.mark.parametrize("pair", [
+    (20, 40, 6.0, 15.0),
+    pytest.param((30, 60, 3.0, 25.0), marks=pytest.mark.xfail(strict=True, reason=(
+        "open: on the 30/60 m_n 3 pair the default 32/40 is not in the asymptotic range (the sequences are not "
+        "monotone: from 32 to 64 positions and from 40 to 80 points the figures move more than from 16 to 32 "
+        "positions); the estimate bounds 25 of 32 figures from 4000 r/min and misses the RMS x acceleration of "
+        "bearing 3 at 4000 r/min, 893.7 N m (3.7 % against 15.8 %); halved solutions cannot see it "
+        "(docs/dynamics.md)")))])
+def test_family_estimates_bound_the_error_and_flag_the_real_ones(pair):
+    """The same claims over unlike pairs of the family (docs table ``estimate-validation-family``): from the middle
+    speed at least 90 % bounded, every true error above 5 % flagged."""
+    tables = _accuracy_tables()
+    est, true, rows = tables.family_validation(pair)
+    fast = np.array([s > tables.FAMILY_SPEEDS[0] for s, _ in rows])
+    print(f"{pair}: bounds {(est >= true)[fast].sum()} of {est[fast].size} from the middle speed")
+    assert (est >= true)[fast].mean() >= 0.9
+    assert np.all(est[true > 0.05] > 0.05)
