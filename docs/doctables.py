@@ -113,8 +113,8 @@ def render(name: str) -> str:
 def write(name: str) -> Path:
     """Regenerate one table in place; returns its file."""
     path, _ = blocks()[name]
+    body = render(name)  # first: the file is read after the (maybe long) render, so edits made meanwhile stay
     text = path.read_text(encoding="utf-8")
-    body = render(name)
     new = BLOCK.sub(lambda m: m.group(1) + body + m.group(4) if m["name"] == name else m.group(0), text)
     path.write_text(new, encoding="utf-8")
     return path
