@@ -11,8 +11,8 @@ line (32 positions), and at 128 positions and 160 points as the reference. Asser
   the figures whose change is above the noise (1e-4 relative: the solvers' tolerances), with a median observed
   order log2(|f₁ − f₂| / |f₂ − f₄|) of at least 1; on the paper case in both resolutions, and on the unlike pair
   in the points per line, the median is 1.5–3 (second order, which `dynamics.accuracy.ORDER` assumes). Measured:
-  yuan2018 1.96 (positions) and 1.82 (points); the 20/40 pair 2.39 (points) but 1.18 (positions; 0.9–1.4 per
-  speed): there the estimate's second order is not conservative for the positions' share;
+  yuan2018 1.99 (positions) and 1.80 (points); the 20/40 pair 2.10 (points) but 1.25 (positions): there
+  the figures' second-order Richardson estimate is not conservative for the positions' share;
 - from the middle speed up, the estimate at the default resolution (32 positions, 40 points) is at least the true
   error (against the reference) for 90 % of the figures, and every figure whose true error exceeds 5 % is
   flagged (measured: yuan2018 44 of 44, the 20/40 pair 43 of 44, worst ratios 1.06 and 0.99); at the lowest

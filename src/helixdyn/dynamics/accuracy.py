@@ -37,10 +37,10 @@ docs/dynamics.md). Not covered either way: an error that grows from the halved s
 share (docs/dynamics.md: the 30/60 m_n 3 pair at the default resolution).
 
 Second order is what the figures show (tests/validation/test_ltca_refinement.py, 32 → 64 → 128 positions per
-mesh and 40 → 80 → 160 points per line: median observed orders 1.96 and 1.82 on the paper case, 2.39 in the points
+mesh and 40 → 80 → 160 points per line: median observed orders 1.99 and 1.80 on the paper case, 2.10 in the points
 on a 20/40 β 15° pair): a face slice crossing an end of the zone of action is in contact with the share of its
 segment inside the zone (`contact.grid`), so k_m and e_m are continuous in the pinion angle. On that 20/40 pair the
-positions' share converges at about first order (median 1.18): a point entering contact adds its stiffness as its
+positions' share converges at about first order (median 1.25): a point entering contact adds its stiffness as its
 load's tenth power, steep near the entry. The second term is measured at the coarse positions, so that it costs two
 half-resolution solves, not one at full resolution. The estimate does not cover model errors (compliance model,
 damping values): only what refining the discretisation would change.
