@@ -139,8 +139,12 @@ def rms_error(fine, a, b=None):
     `estimate`."""
     parts = _padded(*[np.asarray(e, float) for e in (fine, a) + (() if b is None else (b,))])
     scale = SAFETY / (2.0 ** ORDER - 1.0)
-    E = scale * sum(np.abs(p - q).sum(axis=0) for p, q in zip(parts[:-1], parts[1:]))
-    f, rms = np.sqrt(parts[0].sum(axis=0)), [np.sqrt(p.sum(axis=0)) for p in parts]
+
+    def total(x):  # Σ over the harmonics as a contiguous last axis: the same sums whatever the other axes hold
+        return np.ascontiguousarray(np.moveaxis(x, 0, -1)).sum(axis=-1)
+
+    E = scale * sum(total(np.abs(p - q)) for p, q in zip(parts[:-1], parts[1:]))
+    f, rms = np.sqrt(total(parts[0])), [np.sqrt(total(p)) for p in parts]
     own = estimate(rms[0], rms[1], None if b is None else rms[2])
     return np.maximum(f - np.sqrt(np.maximum(f ** 2 - E, 0.0)), own)
 
