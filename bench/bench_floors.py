@@ -1,6 +1,7 @@
 """Solver figures against their floor and a peer, measured in one run, written to a checked-in measurements file.
 
     python bench/bench_floors.py [--out bench/measurements/<date>.json] [--skip-ross]
+    python bench/bench_floors.py --sweep-rows [fig8,pair]   # re-measure these rows into the newest file
 
 Measured in this run, on this machine, at this load (all CPU time, one BLAS thread):
 - the machine's rates: single-thread dgemm [GFLOP/s] (500 × 500) and memory bandwidth [GB/s] (a copy of a 64 MB
@@ -97,10 +98,11 @@ def dynamics_rows(flops, bandwidth):
                          bound=f"sparse LU FLOPs ({work / 1e6:.2f} MFLOP) at dgemm rate",
                          peer=peer_ms, peer_name=f"scipy `spsolve` per harmonic, the same mesh balance (DTE "
                                                  f"harmonics within {peer_diff:.0e})"))
-        lu_per_harmonic = work / H
         N, steps = 256, 4000
+        os.environ["HELIXDYN_NEWMARK_LOOP"] = "compiled"
         res = [integrate_newmark(s, steps_per_period=N, duration=steps * s.period_time / N).convergence[
-            "step_time_us"] for _ in range(3)]
+            "step_time_us"] for _ in range(4)][1:]  # the first call loads numba's code
+        os.environ.pop("HELIXDYN_NEWMARK_LOOP")
     n = s.n_free
     traffic, work = 8.0 * n * (2 * n + 3), 2.0 * n * (2 * n + 3)
     cache = bandwidth_at(traffic)  # the step matrix stays in cache between steps
@@ -108,13 +110,13 @@ def dynamics_rows(flops, bandwidth):
     bound = (f"traffic of the {traffic / 1e3:.0f} kB step matrix at the copy bandwidth of that size "
              f"({cache / 1e9:.0f} GB/s)" if t_mem >= t_flop else "FLOPs at dgemm rate")
     rows.append(dict(what=f"Newmark step, loop alone (wall, best of 3), same system ({n} free DOF, dense {n} × "
-                          f"{2 * n + 3} product)",
+                          f"{2 * n + 3} product), compiled loop",
                      unit="µs", measured=min(res), floor=max(t_mem, t_flop), bound=bound, peer=None, peer_name=""))
     rows += reduced_newmark_rows(s, N, steps, min(res), bandwidth_at)
     rows.append(solve_ivp_row(s, N, bandwidth_at))
     with single_blas_thread():
         rows.append(floors_sweep.newmark_checked_row(s, flops))
-        rows.append(floors_sweep.fig8_row(flops, lu_per_harmonic))
+        rows.append(floors_sweep.fig8_row(flops))
         rows.append(floors_sweep.pair_row(flops))
     return rows
 
@@ -155,7 +157,8 @@ def solve_ivp_row(s, N, bandwidth_of, cycles=4):
 
 def reduced_newmark_rows(s, N, steps, full_us, bandwidth_of):
     """Newmark on the reduced basis (32 modes + 2 static corrections), against the full step of the same run;
-    and on a basis of 4 (2 modes): what the step loop costs when its arithmetic is nothing (the interpreter)."""
+    and on a basis of 4 (2 modes): what the step loop costs when its arithmetic is nothing. Each on the compiled
+    loop (`dynamics.newmark_compiled`), with the interpreted numpy step of the same run in the row's text."""
     from helixdyn.dynamics.newmark import integrate_newmark
     from helixdyn.dynamics.newmark_reduced import ReducedSystem, modal_basis, reduced_newmark_error
     from helixdyn.threads import single_blas_thread
@@ -163,13 +166,18 @@ def reduced_newmark_rows(s, N, steps, full_us, bandwidth_of):
     for modes in (32, 2):
         r = ReducedSystem(s, modal_basis(s, modes))
         m = r.n_free
-        with single_blas_thread():
-            us = min(integrate_newmark(r, steps_per_period=N, duration=steps * s.period_time / N).convergence[
-                "step_time_us"] for _ in range(3))
+        us = {}
+        for loop in ("compiled", "numpy", "compiled"):  # the compiled loop's first call loads numba's code
+            os.environ["HELIXDYN_NEWMARK_LOOP"] = loop
+            with single_blas_thread():
+                us[loop] = min(integrate_newmark(r, steps_per_period=N, duration=steps * s.period_time / N)
+                               .convergence["step_time_us"] for _ in range(3))
+        os.environ.pop("HELIXDYN_NEWMARK_LOOP")
         traffic = 8.0 * m * (2 * m + 3)
         err = f"; RMS DTE {reduced_newmark_error(s, modes=modes):.1e} from the full Newmark" if modes > 2 else ""
         rows.append(dict(what=f"Newmark step, loop alone (wall, best of 3), reduced basis of {m} ({modes} modes "
-                              f"+ static corrections of mesh and load){err}", unit="µs", measured=us,
+                              f"+ static corrections of mesh and load), compiled loop (the numpy step in the same "
+                              f"run: {us['numpy']:.3g} µs){err}; target < 10 µs", unit="µs", measured=us["compiled"],
                          floor=1e6 * traffic / bandwidth_of(traffic),
                          bound=f"traffic of the {traffic / 1e3:.1f} kB step matrix at its copy bandwidth",
                          peer=full_us, peer_name="the full Newmark step of this run"))
@@ -200,12 +208,39 @@ def ross_rows(flops, bandwidth):
     return rows
 
 
+def sweep_rows(which=("fig8", "pair")):
+    """Replace the Fig. 8 and 31/67 rows of the newest measurements file by a new measurement (their load and
+    date in the row's text); the other rows keep theirs."""
+    from helixdyn.threads import single_blas_thread
+    path = sorted((HERE / "measurements").glob("*.json"))[-1]
+    data = json.loads(path.read_text(encoding="utf-8"))
+    load0 = os.getloadavg()[0]
+    flops, _ = rates()
+    with single_blas_thread():
+        new = {key: row(flops) for name, key, row in (("fig8", "Fig. 8 map", floors_sweep.fig8_row),
+                                                      ("pair", "sweep point of a user's", floors_sweep.pair_row))
+               if name in which}
+    stamp = (f" [re-measured {datetime.datetime.now(datetime.UTC):%Y-%m-%d %H:%M} UTC at load "
+             f"{load0:.1f}-{os.getloadavg()[0]:.1f}, dgemm {flops / 1e9:.1f} GFLOP/s]")
+    for key, row in new.items():
+        row["what"] += stamp
+        row["floor"] *= flops / (data["dgemm_GFLOPs"] * 1e9)  # the file's rate: one rate per file
+        hit = [i for i, r in enumerate(data["rows"]) if r["what"].startswith(key)]
+        data["rows"][hit[0] if hit else len(data["rows"]):hit[0] + 1 if hit else None] = [row]
+    path.write_text(json.dumps(data, indent=1, ensure_ascii=False) + "\n", encoding="utf-8")
+    print(json.dumps(list(new.values()), indent=1, ensure_ascii=False))
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     today = datetime.datetime.now(datetime.UTC)
     ap.add_argument("--out", type=Path, default=HERE / "measurements" / f"{today:%Y-%m-%d}.json")
     ap.add_argument("--skip-ross", action="store_true")
+    ap.add_argument("--sweep-rows", nargs="?", const="fig8,pair", default=None,
+                    help="re-measure only these rows (fig8, pair; default both) and replace them in the newest file")
     args = ap.parse_args(argv)
+    if args.sweep_rows:
+        return sweep_rows(args.sweep_rows.split(","))
     load0 = os.getloadavg()[0]
     flops, bandwidth = rates()
     from helixdyn.threads import single_blas_thread
