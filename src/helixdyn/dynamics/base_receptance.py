@@ -22,6 +22,7 @@ import scipy.sparse as sp
 from ..threads import single_blas_thread
 from .chain import Chain, chains, solve_chains
 from .parallel import map_blocks
+from .sweep_errors import figure_parts
 from .sweep_point import TorqueContext, _block, balance, block_reduction, figures, receptances
 
 __all__ = ["SharedSweep", "share", "solve_shared_block", "solve_tasks", "CHECK_TOLERANCE"]
@@ -122,8 +123,8 @@ def _check(group, ctx, omegas, den, xh, w) -> float:
 
 def solve_shared_block(group: SharedSweep, speeds, history_speeds):
     """Every torque's (and coarse solution's) steady state at a block of speeds: for each torque the
-    `sweep_point._block` result (scalars, acc, histories, [coarse a, coarse b]); and the number of contexts that
-    the check sent to the full solve."""
+    `sweep_point._block` result (scalars, acc, histories, [the run's figure parts, coarse a, coarse b]); and the
+    number of contexts that the check sent to the full solve."""
     speeds = np.asarray(speeds, float).ravel()
     omegas = speeds * 2.0 * np.pi / 60.0
     fallbacks = 0
@@ -135,7 +136,7 @@ def solve_shared_block(group: SharedSweep, speeds, history_speeds):
             xs, _ = solve_chains(group.chains, w, np.repeat(omegas, H_max), solves=group.run_pairs or None)
         out = []
         for i, slots in enumerate(group.contexts):
-            solved = []
+            solved, estimate = [], any(c is not None for c in slots[1:])  # the error estimate's parts only with it
             for j, ctx in enumerate(slots):
                 if ctx is None:
                     solved.append(None)
@@ -150,11 +151,13 @@ def solve_shared_block(group: SharedSweep, speeds, history_speeds):
                 if pair is None:
                     pair = receptances(ctx, omegas, block_reduction(ctx, speeds))
                 delta, r = balance(ctx, pair[0])
-                solved.append((figures(ctx, delta, r, pair[1], omegas * ctx.order), ctx))
-            (o, acc, dte, W), _ = solved[0]
+                figs = figures(ctx, delta, r, pair[1], omegas * ctx.order)
+                solved.append((figs, figure_parts(ctx, delta, r, pair[1], omegas * ctx.order, figs[3])
+                               if estimate else None))
+            (o, acc, dte, W), parts = solved[0]
             hist = {float(x) for x in history_speeds[i]}
             histories = {float(s): (dte[k], W[k]) for k, s in enumerate(speeds) if float(s) in hist}
-            out.append((o, acc, histories, [None if c is None else c[0][:2] for c in solved[1:]]))
+            out.append((o, acc, histories, [parts] + [None if c is None else (*c[0][:2], c[1]) for c in solved[1:]]))
     return out, fallbacks
 
 
