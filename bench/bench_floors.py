@@ -1,12 +1,13 @@
 """Solver figures against their floor and a peer, measured in one run, written to a checked-in measurements file.
 
     python bench/bench_floors.py [--out bench/measurements/<date>.json] [--skip-ross]
-    python bench/bench_floors.py --sweep-rows [fig8,pair]   # re-measure these rows into the newest file
+    python bench/bench_floors.py --sweep-rows [fig8,pair,hb]   # re-measure these rows into the newest file
 
 Measured in this run, on this machine, at this load (all CPU time, one BLAS thread):
 - the machine's rates: single-thread dgemm [GFLOP/s] (500 × 500) and memory bandwidth [GB/s] (a copy of a 64 MB
   array: 128 MB of traffic);
-- one harmonic-balance point (yuan2018 short-term set, 2500 N m, 5000 r/min, no Floquet); floor: the FLOP count
+- one harmonic-balance point (yuan2018 short-term set, 2500 N m, 5000 r/min, no Floquet; warm, numba loaded, and
+  by SuperLU per harmonic as without numba); floor: the FLOP count
   of the sparse LU of every harmonic's D_n (SuperLU's own fill, L and U) plus its solves, at the dgemm rate;
 - one Newmark step (same system, 256 steps per cycle), the loop alone; floor: the step's dense (n × 2n+3) product,
   either its FLOP count at the dgemm rate or its memory traffic at the bandwidth, whichever is larger (named);
@@ -77,7 +78,6 @@ def dynamics_rows(flops, bandwidth):
     from bench_dynamics import build
 
     from helixdyn.case import load_case
-    from helixdyn.dynamics.harmonic_balance import solve_harmonic_balance
     from helixdyn.dynamics.newmark import integrate_newmark
     from helixdyn.pipeline import run_ltca
     from helixdyn.threads import single_blas_thread
@@ -85,19 +85,8 @@ def dynamics_rows(flops, bandwidth):
     case = load_case("yuan2018")
     ltca = {"short": run_ltca(case, torques=[2500.0], errors="short")}
     s = build(case, ltca, "short", 2500.0)
-    rows = []
+    rows = [hb_row(flops, s)]
     with single_blas_thread():
-        t_hb, r = cpu_best(lambda: solve_harmonic_balance(s, stability=False), 7)
-        H = int(r.settings["harmonics"])
-        w0 = s.fundamental
-        work = sum(lu_flops(s.K_mean - (n * w0) ** 2 * s.M + 1j * n * w0 * s.C_total) for n in range(1, H + 1))
-        peer_ms, peer_diff = floors_sweep.hb_peer(s, H, 1e3 * t_hb)
-        rows.append(dict(what=f"harmonic-balance point, yuan2018 short-term, 2500 N m, 5000 r/min (H = {H}, "
-                              f"{s.n_free} free DOF, no Floquet); target < 1 ms (not met)", unit="ms",
-                         measured=1e3 * t_hb, floor=1e3 * work / flops,
-                         bound=f"sparse LU FLOPs ({work / 1e6:.2f} MFLOP) at dgemm rate",
-                         peer=peer_ms, peer_name=f"scipy `spsolve` per harmonic, the same mesh balance (DTE "
-                                                 f"harmonics within {peer_diff:.0e})"))
         N, steps = 256, 4000
         os.environ["HELIXDYN_NEWMARK_LOOP"] = "compiled"
         res = [integrate_newmark(s, steps_per_period=N, duration=steps * s.period_time / N).convergence[
@@ -119,6 +108,41 @@ def dynamics_rows(flops, bandwidth):
         rows.append(floors_sweep.fig8_row(flops))
         rows.append(floors_sweep.pair_row(flops))
     return rows
+
+
+def hb_row(flops, s=None):
+    """The harmonic-balance point warm (numba loaded: D_n on its chains, set up once per system) against the same
+    point by SuperLU per harmonic (``HELIXDYN_CHAIN_SOLVER=numpy``, the path without numba) in the same run."""
+    from bench_dynamics import build
+
+    from helixdyn.dynamics import chain_kernel  # noqa: F401 - loaded, as in a process that has swept
+    from helixdyn.dynamics.harmonic_balance import solve_harmonic_balance
+    from helixdyn.threads import single_blas_thread
+    if s is None:
+        from helixdyn.case import load_case
+        from helixdyn.pipeline import run_ltca
+        case = load_case("yuan2018")
+        s = build(case, {"short": run_ltca(case, torques=[2500.0], errors="short")}, "short", 2500.0)
+    with single_blas_thread():
+        t_hb, r = cpu_best(lambda: solve_harmonic_balance(s, stability=False), 15)
+        os.environ["HELIXDYN_CHAIN_SOLVER"] = "numpy"
+        lu = s.with_speed(s.speed)  # the same system without the chains kept on it
+        try:
+            t_lu, _ = cpu_best(lambda: solve_harmonic_balance(lu, stability=False), 15)
+        finally:
+            os.environ.pop("HELIXDYN_CHAIN_SOLVER")
+        H = int(r.settings["harmonics"])
+        w0 = s.fundamental
+        work = sum(lu_flops(s.K_mean - (n * w0) ** 2 * s.M + 1j * n * w0 * s.C_total) for n in range(1, H + 1))
+        peer_ms, peer_diff = floors_sweep.hb_peer(s, H, 1e3 * t_hb)
+    return dict(what=f"harmonic-balance point, yuan2018 short-term, 2500 N m, 5000 r/min (H = {H}, {s.n_free} "
+                     f"free DOF, no Floquet), warm: numba loaded, D_n on its chains set up once per system; without "
+                     f"numba (SuperLU per harmonic) {1e3 * t_lu:.1f} ms in the same run; target < 1 ms "
+                     f"({'met' if t_hb < 1e-3 else 'not met'})", unit="ms",
+                measured=1e3 * t_hb, floor=1e3 * work / flops,
+                bound=f"sparse LU FLOPs ({work / 1e6:.2f} MFLOP) at dgemm rate",
+                peer=peer_ms, peer_name=f"scipy `spsolve` per harmonic, the same mesh balance (DTE "
+                                        f"harmonics within {peer_diff:.0e})")
 
 
 def solve_ivp_row(s, N, bandwidth_of, cycles=4):
@@ -218,7 +242,8 @@ def sweep_rows(which=("fig8", "pair")):
     flops, _ = rates()
     with single_blas_thread():
         new = {key: row(flops) for name, key, row in (("fig8", "Fig. 8 map", floors_sweep.fig8_row),
-                                                      ("pair", "sweep point of a user's", floors_sweep.pair_row))
+                                                      ("pair", "sweep point of a user's", floors_sweep.pair_row),
+                                                      ("hb", "harmonic-balance point", hb_row))
                if name in which}
     stamp = (f" [re-measured {datetime.datetime.now(datetime.UTC):%Y-%m-%d %H:%M} UTC at load "
              f"{load0:.1f}-{os.getloadavg()[0]:.1f}, dgemm {flops / 1e9:.1f} GFLOP/s]")
@@ -237,7 +262,8 @@ def main(argv=None):
     ap.add_argument("--out", type=Path, default=HERE / "measurements" / f"{today:%Y-%m-%d}.json")
     ap.add_argument("--skip-ross", action="store_true")
     ap.add_argument("--sweep-rows", nargs="?", const="fig8,pair", default=None,
-                    help="re-measure only these rows (fig8, pair; default both) and replace them in the newest file")
+                    help="re-measure only these rows (fig8, pair, hb; default fig8,pair) and replace them in the "
+                         "newest file")
     args = ap.parse_args(argv)
     if args.sweep_rows:
         return sweep_rows(args.sweep_rows.split(","))
