@@ -75,8 +75,8 @@ def fig8_row(flops):
     from helixdyn.dynamics.sweep import DEFAULT_TORQUES, run_sweep
     from helixdyn.pipeline import run_ltca
     case = load_case("yuan2018")
-    run_ltca(case, torques=list(DEFAULT_TORQUES), errors="short")  # the LTCA is not what this row measures
-    run_sweep(case, [1000.0, 1025.0], [100.0], workers=1)  # the coarse LTCA's cache, as a second run finds it
+    run_ltca(case, torques=list(DEFAULT_TORQUES), errors="short")  # warm: imports and the body terms' memo
+    run_sweep(case, [1000.0, 1025.0], [100.0], workers=1)
     pairs, lus, balance = [0], [0], [0.0]
     kept = [(base_receptance, "solve_chains", _counting(base_receptance, "solve_chains", pairs,
                                                        lambda chains, w, *a: np.size(w))),
@@ -99,7 +99,8 @@ def fig8_row(flops):
     diff = max(float(np.max(np.abs(ds[k] - ref[k]) / np.abs(ref[k]))) for k in ("rms_dte", "dynamic_factor"))
     work = 8.0 * ops * pairs[0] + balance[0]
     return dict(what=f"Fig. 8 map, yuan2018 short-term, {ds.sizes['torque']} torques × {ds.sizes['speed']} speeds, "
-                     f"1 worker, error estimate on (`run_sweep`, LTCA cached): each speed's receptances once for all "
+                     f"1 worker, error estimate on (`run_sweep` with its own LTCA and coarse LTCA, ~0.5 s CPU of "
+                     f"it, and its predicted peaks): each speed's receptances once for all "
                      f"torques and coarse solutions ({pairs[0]:,} (ω, Ω) pairs on {ops:,} complex multiply-adds of "
                      f"chains each), each torque's by Sherman–Morrison, {ds.attrs['receptance_fallbacks']} "
                      f"fallbacks; RMS DTE and K_v within {diff:.0e} of the full solve; target < 3 s "
