@@ -6,8 +6,8 @@
 Measured in this run, on this machine, at this load (all CPU time, one BLAS thread):
 - the machine's rates: single-thread dgemm [GFLOP/s] (500 × 500) and memory bandwidth [GB/s] (a copy of a 64 MB
   array: 128 MB of traffic);
-- one harmonic-balance point (yuan2018 short-term set, 2500 N m, 5000 r/min, no Floquet; warm, numba loaded, and
-  by SuperLU per harmonic as without numba); floor: the FLOP count
+- one harmonic-balance point (yuan2018 short-term set, 2500 N m, 5000 r/min, no Floquet; warm, on the chains with
+  the compiled kernel, and by SuperLU per harmonic as by default); floor: the FLOP count
   of the sparse LU of every harmonic's D_n (SuperLU's own fill, L and U) plus its solves, at the dgemm rate;
 - one Newmark step (same system, 256 steps per cycle), the loop alone; floor: the step's dense (n × 2n+3) product,
   either its FLOP count at the dgemm rate or its memory traffic at the bandwidth, whichever is larger (named);
@@ -111,11 +111,10 @@ def dynamics_rows(flops, bandwidth):
 
 
 def hb_row(flops, s=None):
-    """The harmonic-balance point warm (numba loaded: D_n on its chains, set up once per system) against the same
-    point by SuperLU per harmonic (``HELIXDYN_CHAIN_SOLVER=numpy``, the path without numba) in the same run."""
+    """The harmonic-balance point warm with ``HELIXDYN_CHAIN_SOLVER=compiled`` (D_n on its chains, set up once per
+    system) against the same point as it runs by default (SuperLU per harmonic) in the same run."""
     from bench_dynamics import build
 
-    from helixdyn.dynamics import chain_kernel  # noqa: F401 - loaded, as in a process that has swept
     from helixdyn.dynamics.harmonic_balance import solve_harmonic_balance
     from helixdyn.threads import single_blas_thread
     if s is None:
@@ -123,21 +122,21 @@ def hb_row(flops, s=None):
         from helixdyn.pipeline import run_ltca
         case = load_case("yuan2018")
         s = build(case, {"short": run_ltca(case, torques=[2500.0], errors="short")}, "short", 2500.0)
+    lu = s.with_speed(s.speed)  # the same system without the chains kept on it
     with single_blas_thread():
-        t_hb, r = cpu_best(lambda: solve_harmonic_balance(s, stability=False), 15)
-        os.environ["HELIXDYN_CHAIN_SOLVER"] = "numpy"
-        lu = s.with_speed(s.speed)  # the same system without the chains kept on it
+        os.environ["HELIXDYN_CHAIN_SOLVER"] = "compiled"
         try:
-            t_lu, _ = cpu_best(lambda: solve_harmonic_balance(lu, stability=False), 15)
+            t_hb, r = cpu_best(lambda: solve_harmonic_balance(s, stability=False), 15)
         finally:
             os.environ.pop("HELIXDYN_CHAIN_SOLVER")
+        t_lu, _ = cpu_best(lambda: solve_harmonic_balance(lu, stability=False), 15)
         H = int(r.settings["harmonics"])
         w0 = s.fundamental
         work = sum(lu_flops(s.K_mean - (n * w0) ** 2 * s.M + 1j * n * w0 * s.C_total) for n in range(1, H + 1))
         peer_ms, peer_diff = floors_sweep.hb_peer(s, H, 1e3 * t_hb)
     return dict(what=f"harmonic-balance point, yuan2018 short-term, 2500 N m, 5000 r/min (H = {H}, {s.n_free} "
-                     f"free DOF, no Floquet), warm: numba loaded, D_n on its chains set up once per system; without "
-                     f"numba (SuperLU per harmonic) {1e3 * t_lu:.1f} ms in the same run; target < 1 ms "
+                     f"free DOF, no Floquet), warm, HELIXDYN_CHAIN_SOLVER=compiled: D_n on its chains set up once per "
+                     f"system; by default (SuperLU per harmonic) {1e3 * t_lu:.1f} ms in the same run; target < 1 ms "
                      f"({'met' if t_hb < 1e-3 else 'not met'})", unit="ms",
                 measured=1e3 * t_hb, floor=1e3 * work / flops,
                 bound=f"sparse LU FLOPs ({work / 1e6:.2f} MFLOP) at dgemm rate",

@@ -15,7 +15,6 @@ S⁻¹V are zero).
 from __future__ import annotations
 
 import os
-import sys
 from dataclasses import dataclass
 
 import numpy as np
@@ -34,7 +33,8 @@ DROP = 1e-15
 RESIDUAL_TOLERANCE = 1e-10
 #: (ω, Ω) pairs of a run from which the compiled kernel (`chain_kernel`) is used when numba is installed: its import
 #: and cached code cost ~0.6 s of CPU once per process (measured unprofiled: import 0.25 s, cache load 0.3 s), and
-#: it saves ~0.13 ms a pair on yuan2018 (20 against 150 µs for its 6 chains); once loaded it is used for any count;
+#: it saves ~0.13 ms a pair on yuan2018 (20 against 150 µs for its 6 chains); the choice depends on the count only
+#: (not on what a process loaded before: a worker and the caller give the same bits);
 #: ``HELIXDYN_CHAIN_SOLVER=numpy|compiled`` chooses for every run
 COMPILED_MIN_SOLVES = 10000
 
@@ -162,8 +162,7 @@ def _kernel(solves):
     choice = os.environ.get("HELIXDYN_CHAIN_SOLVER", "auto").strip() or "auto"
     if choice not in ("auto", "numpy", "compiled"):
         raise InputError("HELIXDYN_CHAIN_SOLVER", f"must be auto, numpy or compiled, got {choice!r}")
-    loaded = __name__.rsplit(".", 1)[0] + ".chain_kernel" in sys.modules  # its cost already paid in this process
-    if choice == "numpy" or (choice == "auto" and solves < COMPILED_MIN_SOLVES and not loaded):
+    if choice == "numpy" or (choice == "auto" and solves < COMPILED_MIN_SOLVES):
         return None
     try:
         from . import chain_kernel

@@ -50,7 +50,8 @@ def mesh_receptances(system, harmonics, frequency=None, *, low_rank=True):
     """u_n = D_n⁻¹ V (n = 0..H, free DOFs) and g_n = Vᵀ u_n, with D_0 solved on the rigid-mode gauge.
 
     D_n = K̄ − (nω₀)² M + i nω₀ C_t is solved on its chains that V touches where the compiled chain kernel is
-    chosen (`chain.compiled`: numba loaded or ``HELIXDYN_CHAIN_SOLVER=compiled``; one static minimum-degree
+    chosen (`chain.compiled`: ``HELIXDYN_CHAIN_SOLVER=compiled``, as a point's H pairs are below
+    `chain.COMPILED_MIN_SOLVES`, since numba's load costs ~0.6 s once per process; one static minimum-degree
     elimination set up once per system and kept on it, every solve checked by its residual, a sparse LU with
     pivoting where that fails); otherwise factored by sparse LU on one bandwidth-reducing ordering. When the
     system's damping has a low-rank part (``DynamicSystem.low_rank_damping``: C = C_s + U diag(c) Uᵀ, modal
