@@ -22,7 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.linalg.lapack import dposv, dpotrs
 
-from ..errors import ConvergenceError, InputError
+from ..errors import ConvergenceError
 
 # the ufunc reductions and counting without the ndarray-method wrappers (a few µs each in the hot path)
 _add, _max, _min, _count = np.add.reduce, np.maximum.reduce, np.minimum.reduce, np.count_nonzero
@@ -120,20 +120,15 @@ def compiled_kernel(law: str, solves: int):
     """The module of the compiled Newton loop (`compiled_solver`) for a run of `solves` contact problems with the
     local law `law`, or None for `solve_contact` (numpy): see `COMPILED_MIN_SOLVES`; only the Palmgren law is
     compiled."""
-    import os
+    from ..kernel_choice import choose_kernel
 
-    choice = os.environ.get("HELIXDYN_CONTACT_SOLVER", "auto").strip() or "auto"
-    if choice not in ("auto", "numpy", "compiled"):
-        raise InputError("HELIXDYN_CONTACT_SOLVER", f"must be auto, numpy or compiled, got {choice!r}")
-    if law != "palmgren" or choice == "numpy" or (choice == "auto" and solves < COMPILED_MIN_SOLVES):
-        return None
-    try:
+    def load():
         from . import compiled_solver
-    except ImportError:
-        if choice == "compiled":
-            raise InputError("HELIXDYN_CONTACT_SOLVER", "compiled needs numba: pip install 'helixdyn[fast]'") from None
+        return compiled_solver
+
+    if law != "palmgren":
         return None
-    return compiled_solver
+    return choose_kernel("HELIXDYN_CONTACT_SOLVER", solves >= COMPILED_MIN_SOLVES, load)
 
 
 def _starting_loads(lam, eps, total_load, initial):

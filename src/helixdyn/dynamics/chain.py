@@ -14,7 +14,6 @@ S⁻¹V are zero).
 """
 from __future__ import annotations
 
-import os
 from dataclasses import dataclass
 
 import numpy as np
@@ -22,7 +21,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from scipy.sparse.csgraph import connected_components
 
-from ..errors import InputError
+from ..kernel_choice import choose_kernel
 
 __all__ = ["Chain", "chains", "solve_chains", "RESIDUAL_TOLERANCE", "COMPILED_MIN_SOLVES"]
 
@@ -159,18 +158,11 @@ def _eliminate(ch: Chain, w, omega):
 
 
 def _kernel(solves):
-    choice = os.environ.get("HELIXDYN_CHAIN_SOLVER", "auto").strip() or "auto"
-    if choice not in ("auto", "numpy", "compiled"):
-        raise InputError("HELIXDYN_CHAIN_SOLVER", f"must be auto, numpy or compiled, got {choice!r}")
-    if choice == "numpy" or (choice == "auto" and solves < COMPILED_MIN_SOLVES):
-        return None
-    try:
+    def load():
         from . import chain_kernel
-    except ImportError:
-        if choice == "compiled":
-            raise InputError("HELIXDYN_CHAIN_SOLVER", "compiled needs numba: pip install 'helixdyn[fast]'") from None
-        return None
-    return chain_kernel
+        return chain_kernel
+
+    return choose_kernel("HELIXDYN_CHAIN_SOLVER", solves >= COMPILED_MIN_SOLVES, load)
 
 
 def compiled(solves) -> bool:

@@ -10,12 +10,11 @@ one numpy step at a time. ``HELIXDYN_NEWMARK_LOOP`` = ``auto`` / ``numpy`` / ``c
 """
 from __future__ import annotations
 
-import os
 import sys
 
 import numpy as np
 
-from ..errors import InputError
+from ..kernel_choice import choose_kernel
 
 #: steps from which the compiled loop is used when numba is not loaded yet: loading it costs ~0.5-1 s, which an
 #: interpreted step (~25-40 µs) repays after some 20,000-40,000 steps
@@ -24,18 +23,12 @@ COMPILED_MIN_STEPS = 30_000
 
 def step_kernel(total: int):
     """`newmark_compiled.run_steps`, or `_numpy_steps` (see the module docstring)."""
-    choice = os.environ.get("HELIXDYN_NEWMARK_LOOP", "auto").strip() or "auto"
-    if choice not in ("auto", "numpy", "compiled"):
-        raise InputError("HELIXDYN_NEWMARK_LOOP", f"must be auto, numpy or compiled, got {choice!r}")
-    if choice == "numpy" or (choice == "auto" and total < COMPILED_MIN_STEPS and "numba" not in sys.modules):
-        return _numpy_steps
-    try:
+    def load():
         from .newmark_compiled import run_steps
-    except ImportError:
-        if choice == "compiled":
-            raise InputError("HELIXDYN_NEWMARK_LOOP", "compiled needs numba: pip install 'helixdyn[fast]'") from None
-        return _numpy_steps
-    return run_steps
+        return run_steps
+
+    kernel = choose_kernel("HELIXDYN_NEWMARK_LOOP", total >= COMPILED_MIN_STEPS or "numba" in sys.modules, load)
+    return _numpy_steps if kernel is None else kernel
 
 
 def _history_terms(history, previous, first, count, h, kp, alpha, offset):
