@@ -30,10 +30,17 @@ RATES = {
     "design_solve": 5.8e-4,  # the same with the design's flank loads and metrics (CPU time: 0.58 ms)
     "position_build": 1.0e-3,  # building one position's flexibility, 160 points; grows as points^2
     "flop": 1 / 1e10,  # dense factorisation [s per flop]
-    "hb_point": 0.013,  # one harmonic-balance operating point of ~200 DOF at H ~ 30 (sweep: 13.5 ms)
+    "hb_point": 0.013,  # one harmonic-balance operating point of ~200 DOF at H ~ 30 (`run_dynamics`)
+    # one point of a linear sweep, ~200 DOF, whose receptances are shared by its torques, at the H that
+    # `response_harmonics` counts for the paper case (SWEEP_POINT_HARMONICS; the Fig. 8 map: 3.7 s CPU for 7 x 361
+    # points, its LTCA, error estimate and predicted peaks included; bench_floors.py)
+    "sweep_point": 1.5e-3,
+    "chain_solve": 1.0e-4,  # the structure without its mesh at one (harmonic, speed), ~200 DOF (numpy: 150 µs)
     "newmark_step_dof": 2.0e-8,  # one Newmark step per DOF (rank-one update)
     "start": 3.0,  # process start, imports, writing [s]
 }
+#: the H at which RATES["sweep_point"] was measured (`response_harmonics` of the paper case's short-term set)
+SWEEP_POINT_HARMONICS = 62
 #: how to shorten the excitation cycle of a dynamics run (its harmonics grow with the cycle's mesh periods)
 SHORTER_CYCLE = ('a shorter excitation cycle: --errors with a set that repeats per mesh, or cycle = "mesh" in the '
                  "case's [ltca] table (helixdyn ltca --cycle mesh)")
@@ -265,9 +272,11 @@ def sweep_cost(case, speeds: int, torques: int, mesh: str = "linear", workers: i
     from .dynamics.reduced import state_space_pays
     n = max(system_dofs(case.raw.get("system")), 6)
     h = response_harmonics(None, cycle_samples)
-    per = RATES["hb_point"] * (n / 200.0) * (1.0 if mesh == "linear" else 6.0)
-    if h > 30:  # beyond the rate's own H: the receptances (the cheaper of H LUs and the state-space form), balance
-        per += min(h * 6e-4 * n / 200, 10.0 * (2 * n) ** 3 / 4e9) + balance_cost(h).seconds
+    per = RATES["sweep_point"] * (n / 200.0) if mesh == "linear" else RATES["hb_point"] * (n / 200.0) * 6.0
+    if h > SWEEP_POINT_HARMONICS:  # beyond the rate's own H: the receptances (shared by a speed's torques), balance
+        ref = SWEEP_POINT_HARMONICS
+        per += ((h - ref) * RATES["chain_solve"] * (n / 200.0) / max(torques, 1)
+                + balance_cost(h).seconds - balance_cost(ref).seconds)
     seconds = speeds * torques * per / max(1, min(workers, 2)) ** 0.75
     samples = max(64 * int(mesh_periods), 2 * h + 2)  # `sweep_point.sample_count`
     per_block = min(speeds, 16)  # speeds in one block (the sweep's default block_speeds)
