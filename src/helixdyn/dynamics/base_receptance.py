@@ -22,7 +22,7 @@ import scipy.sparse as sp
 from ..threads import single_blas_thread
 from .chain import Chain, chains, solve_chains
 from .parallel import map_blocks
-from .sweep_errors import figure_parts
+from .sweep_errors import figure_parts, kept_parts
 from .sweep_point import TorqueContext, _block, balance, block_reduction, figures, receptances
 
 __all__ = ["SharedSweep", "share", "solve_shared_block", "solve_tasks", "sweep_receptances", "CHECK_TOLERANCE"]
@@ -53,6 +53,7 @@ class SharedSweep:
     shared: set = field(default_factory=set)  # (torque index, slot) of the contexts solved from the base
     full: bool = False  # every context by the full sparse solve (the reference)
     run_pairs: int = 0  # (harmonic, speed) pairs of the whole run (chooses the chains' kernel)
+    kept_receptances: int | None = None  # harmonics of the run's receptances sent back (None: all)
 
 
 def _same(a: TorqueContext, b: TorqueContext, base_a, base_b) -> bool:
@@ -153,25 +154,29 @@ def solve_shared_block(group: SharedSweep, speeds, history_speeds):
                 delta, r = balance(ctx, pair[0])
                 figs = figures(ctx, delta, r, pair[1], omegas * ctx.order)
                 if j == 0:  # the run's receptances: its predicted peaks' mean system (`sweep_receptances`)
-                    figs[0]["mesh_receptance"] = pair[0][:, 1:]
+                    figs[0]["mesh_receptance"] = pair[0][:, 1:][:, :group.kept_receptances].copy()
                 solved.append((figs, figure_parts(ctx, delta, r, pair[1], omegas * ctx.order, figs[3])
                                if estimate else None))
             (o, acc, dte, W), parts = solved[0]
             hist = {float(x) for x in history_speeds[i]}
             histories = {float(s): (dte[k], W[k]) for k, s in enumerate(speeds) if float(s) in hist}
-            out.append((o, acc, histories, [parts] + [None if c is None else (*c[0][:2], c[1]) for c in solved[1:]]))
+            coarse = [None if c is None else (*c[0][:2], c[1]) for c in solved[1:]]
+            out.append((o, acc, histories, kept_parts([parts] + coarse, slots[0].static_force)))
     return out, fallbacks
 
 
-def solve_tasks(contexts, tasks, speeds, step, n_torques, receptances, progress, client):
+def solve_tasks(contexts, tasks, speeds, step, n_torques, receptances, progress, client, kept_receptances=None):
     """The blocks' results in the order of ``tasks`` ((torque, block of speeds)) and the number of contexts that
     the shared solve's check sent to the full solve. ``receptances="shared"``: one task per block of speeds for
     every torque, the receptances from the structure without the mesh (`base_receptance`); ``"full"``: one task
-    per torque and block, a sparse LU per harmonic (the reference)."""
+    per torque and block, a sparse LU per harmonic (the reference). ``kept_receptances``: the harmonics of each
+    run's mesh receptances that the blocks send back (the predicted peaks' `peak_prediction.forcing_harmonics`;
+    None: all)."""
     if receptances == "full":
         return map_blocks(_block, contexts, tasks, progress=progress, client=client), 0
     group = share(contexts)
     group.run_pairs = speeds.size * max((contexts[i][j].harmonics for i, j in group.shared), default=0)
+    group.kept_receptances = kept_receptances
     starts = list(range(0, speeds.size, step))
     hist = {(i, j): h for i, (block, h) in tasks for j in [int(np.searchsorted(speeds, block[0]))]}
     jobs = [(0, (speeds[j:j + step], [hist[(i, j)] for i in range(n_torques)])) for j in starts]

@@ -41,7 +41,7 @@ from __future__ import annotations
 import numpy as np
 
 __all__ = ["PROMINENCE", "PREDICTION_CLAIM", "CLAIM_PROMINENCE", "CLAIM_SPEED", "CLAIM_HEIGHT", "SCOPE_FLUCTUATION",
-           "mean_response", "stiffness_fluctuation"]
+           "mean_response", "stiffness_fluctuation", "forcing_harmonics"]
 
 #: a peak counts when its prominence is at least this fraction of the curve's largest value (as `find_peaks`)
 PROMINENCE = 0.05
@@ -77,6 +77,13 @@ def stiffness_fluctuation(s, samples=1024):
     prediction leaves out."""
     k, _, _ = s.mesh.evaluate(np.arange(samples) * s.mesh.period / samples)
     return float((k.max() - k.min()) / (2 * s.mesh.mean_stiffness))
+
+
+def forcing_harmonics(mesh_periods) -> int:
+    """The highest harmonic j of the excitation cycle that `mean_response` keeps (order j / mesh_periods ≤
+    ``HIGHEST_ORDER``): the sweep's receptances beyond it are not needed."""
+    m = round(mesh_periods)
+    return int(max((j for j in range(1, int(HIGHEST_ORDER * m) + 2) if j / m <= HIGHEST_ORDER + 1e-9), default=0))
 
 
 def _forcing(s, samples=1024):

@@ -249,12 +249,15 @@ def _sweep_linear(case, speeds, torques, es, ltca, harmonics, samples_per_mesh, 
             tasks.append((i, (block, [h for h in hist if np.any(block == h)])))
     t_solve = _time.perf_counter()
     from .base_receptance import solve_tasks, sweep_receptances
-    results, fallbacks = solve_tasks(contexts, tasks, speeds, step, len(torques), receptances, progress, client)
+    from .peak_prediction import forcing_harmonics
+    kept = forcing_harmonics(mesh_periods) if resonances else 0  # what the predicted peaks take of the receptances
+    results, fallbacks = solve_tasks(contexts, tasks, speeds, step, len(torques), receptances, progress, client,
+                                     kept)
     solve_seconds = _time.perf_counter() - t_solve
     ds = _assemble(case, ltca, es, torques, speeds, [c[0] for c in contexts], ops, tasks, results, hist)
     if error_estimate:
         from .sweep_errors import add_sweep_errors
-        add_sweep_errors(ds, speeds, tasks, results, [c[0].static_force for c in contexts])
+        add_sweep_errors(ds, speeds, tasks, results)
     ds.attrs.update(mesh_stiffness_model=mesh_stiffness, receptances=receptances, receptance_fallbacks=fallbacks)
     if tangent:
         from .outputs import NORMAL

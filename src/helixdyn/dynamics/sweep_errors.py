@@ -13,7 +13,7 @@ import numpy as np
 from .accuracy import add_errors, add_flagged, extreme_error, harmonic_energies, rms_error
 from .coarse import SWEEP_FIGURES
 
-__all__ = ["figure_parts", "add_sweep_errors"]
+__all__ = ["figure_parts", "kept_parts", "add_sweep_errors"]
 
 
 def figure_parts(ctx, delta, r, U, w0, W) -> dict:
@@ -49,10 +49,22 @@ def _block_errors(fine, a, b, static_force):
     return out
 
 
-def add_sweep_errors(ds, speeds, tasks, results, static_forces):
+def kept_parts(parts, static_force):
+    """What the caller keeps of a block's error-estimate parts [parts of the run, (scalars, acc, parts) of a, of b;
+    each None without it]: [the block's estimates (name -> array over its speeds; None without a), (scalars, acc)
+    of a, of b]. Reduced where the block is solved (a worker), so only these travel back, not the parts."""
+    fine, *coarse = parts
+    errors = None
+    if fine is not None and coarse and coarse[0] is not None:
+        b = coarse[1][2] if len(coarse) > 1 and coarse[1] is not None else None
+        errors = _block_errors(fine, coarse[0][2], b, static_force)
+    return [errors] + [None if c is None else tuple(c[:2]) for c in coarse]
+
+
+def add_sweep_errors(ds, speeds, tasks, results):
     """``<figure>_error`` of `coarse.SWEEP_FIGURES`, ``rms_dte_coarse`` and ``error_flagged`` in the sweep Dataset
-    ``ds``, in place, from the blocks' ``results`` (`sweep_point._block`: its last item [parts of the run,
-    (scalars, acc, parts) of a, of b or None]); ``static_forces`` P [N] per torque."""
+    ``ds``, in place, from the blocks' ``results`` (`sweep_point._block`: its last item as `kept_parts` reduced it:
+    [the block's estimates, (scalars, acc) of a, of b or None])."""
     import xarray as xr
     pos = {float(s): j for j, s in enumerate(speeds)}
     solved, parts = [], {}
@@ -74,9 +86,10 @@ def add_sweep_errors(ds, speeds, tasks, results, static_forces):
     if solved[0] is not None:
         for (i, (block, _)), r in zip(tasks, results):
             cols = [pos[float(s)] for s in block]
-            b = None if r[3][2] is None else r[3][2][2]
-            for name, err in _block_errors(r[3][0], r[3][1][2], b, static_forces[i]).items():
-                parts.setdefault(name, np.full(ds[name].shape, np.nan))[i, cols] = err
+            for name, err in r[3][0].items():
+                if name not in parts:
+                    parts[name] = np.full(ds[name].shape, np.nan)
+                parts[name][i, cols] = err
     add_errors(ds, solved[0], solved[1], SWEEP_FIGURES, parts_errors=parts)
     kept = [(k, x) for k, x in zip(("a", "b"), solved) if x is not None]  # the coarse maps, for the peaks' estimates
     if kept:

@@ -28,7 +28,7 @@ from .reduced import (
     state_space,
     state_space_pays,
 )
-from .sweep_errors import figure_parts
+from .sweep_errors import figure_parts, kept_parts
 
 __all__ = ["TorqueContext", "build_context", "solve_speed", "solve_speeds", "QUANTITIES",
            "SWEEP_SAMPLES_PER_MESH"]
@@ -336,8 +336,8 @@ def block_reduction(ctx: TorqueContext, speeds_rpm) -> ReducedSystem | None:
 def _block(contexts, speeds, history_speeds):
     """One task (module level, so Dask can ship it): the (run, a, b) contexts of a torque and a run of
     consecutive speeds; a and b — the coarse solutions of the error estimate (`accuracy`), None when absent — are
-    solved at the same speeds. Returns (scalars, acc, histories, [the run's figure parts, (scalars, acc, parts) of
-    a, of b]; each None without its coarse solution)."""
+    solved at the same speeds. Returns (scalars, acc, histories, [the block's error estimates, (scalars, acc) of a,
+    of b]; each None without its coarse solution: `sweep_errors.kept_parts`)."""
     ctx, *coarse = contexts
     if all(c is None for c in coarse):
         return (*solve_speeds(ctx, speeds, history_speeds), [None] * (1 + len(coarse)))
@@ -346,4 +346,5 @@ def _block(contexts, speeds, history_speeds):
     for x in solved:  # the receptances are the run's only (`base_receptance.sweep_receptances`)
         if x is not None:
             x[0].pop("mesh_receptance")
-    return out, acc, histories, [parts] + [None if x is None else (x[0], x[1], x[3]) for x in solved]
+    return out, acc, histories, kept_parts([parts] + [None if x is None else (x[0], x[1], x[3]) for x in solved],
+                                           ctx.static_force)
