@@ -53,6 +53,10 @@ class SharedSweep:
     shared: set = field(default_factory=set)  # (torque index, slot) of the contexts solved from the base
     full: bool = False  # every context by the full sparse solve (the reference)
     run_pairs: int = 0  # (harmonic, speed) pairs of the whole run (chooses the chains' kernel)
+    cache: dict = field(default_factory=dict, repr=False)  # per process: lookups and matrices (not pickled)
+
+    def __getstate__(self):
+        return {**self.__dict__, "cache": {}}
     kept_receptances: int | None = None  # harmonics of the run's receptances sent back (None: all)
 
 
@@ -81,45 +85,66 @@ def share(contexts, full=False) -> SharedSweep:
     return group
 
 
-def _from_base(group: SharedSweep, ctx: TorqueContext, omegas, xs, H_max):
-    """g (S, H+1), U (S, H+1, n_b, 3) of ``ctx`` from the base solutions ``xs`` (per chain (S·H_max, m))."""
+def _output_rows(group: SharedSweep, ctx: TorqueContext):
+    """Per chain (positions in the flattened output rows of ``ctx``, the chain's rows that hold them): the lookup
+    of `_from_base`, the same for every block, made once per output-row set and kept on ``group``."""
+    key = ctx.out_dofs.tobytes()
+    found = group.cache.get(("rows", key))
+    if found is None:
+        rows = ctx.out_dofs.ravel()
+        found = []
+        for ch in group.chains:
+            order = np.argsort(ch.rows)
+            at = np.minimum(np.searchsorted(ch.rows[order], rows), ch.rows.size - 1)
+            hit = ch.rows[order][at] == rows
+            found.append((np.flatnonzero(hit), order[at[hit]]))
+        group.cache[("rows", key)] = found
+    return found
+
+
+def _mesh_parts(xs, chains, S, H_max):
+    """Vᵀ x per chain (S, H_max) of a block's base solutions ``xs``: the part of g⁰ each chain holds."""
+    return [x.reshape(S, H_max, -1) @ ch.v for x, ch in zip(xs, chains)]
+
+
+def _from_base(group: SharedSweep, ctx: TorqueContext, omegas, xs, H_max, parts=None):
+    """g (S, H+1), U (S, H+1, n_b, 3) of ``ctx`` from the base solutions ``xs`` (per chain (S·H_max, m)); ``parts``:
+    their `_mesh_parts` (made once per block for every context)."""
     H = ctx.harmonics
     S = omegas.size
     w = np.arange(1, H + 1)[None, :] * (ctx.order * omegas)[:, None]
     xh = [x.reshape(S, H_max, -1)[:, :H] for x in xs]
-    g0 = sum(x @ ch.v for x, ch in zip(xh, group.chains))
+    parts = _mesh_parts(xs, group.chains, S, H_max) if parts is None else parts
+    g0 = sum(p[:, :H] for p in parts)
     den = 1.0 + (ctx.mean_stiffness + 1j * w * ctx.mesh_damping) * g0
     g = np.empty((S, H + 1), complex)
     g[:, 0] = ctx.g0
     g[:, 1:] = g0 / den
     U = np.zeros((S, H + 1) + ctx.out_dofs.shape, complex)
-    rows = ctx.out_dofs.ravel()
     flat = U[:, 1:].reshape(S, H, -1)
-    for x, ch in zip(xh, group.chains):
-        order = np.argsort(ch.rows)
-        at = np.minimum(np.searchsorted(ch.rows[order], rows), ch.rows.size - 1)
-        hit = ch.rows[order][at] == rows
-        flat[:, :, hit] = x[:, :, order[at[hit]]] / den[:, :, None]
+    for x, (hit, at) in zip(xh, _output_rows(group, ctx)):
+        flat[:, :, hit] = x[:, :, at] / den[:, :, None]
     U[:, 1:] = flat.reshape(U[:, 1:].shape)
     return g, U, den, xh, w
 
 
 def _check(group, ctx, omegas, den, xh, w) -> float:
-    """Largest full residual ‖D_n u_n − V‖ / ‖V‖ at the block's lowest and highest speed, harmonics 1 and H."""
+    """Largest full residual ‖D_n u_n − V‖ / ‖V‖ at the block's lowest and highest speed, harmonics 1 and H, with
+    D_n u = K̄u − ω²Mu + iω(C₀u + Ω Gu) (the context's matrices, made once per worker and context)."""
     probes = [(i, h) for i in sorted({0, omegas.size - 1}) for h in sorted({0, ctx.harmonics - 1})]
-    wp = np.array([w[i, h] for i, h in probes])[:, None]
-    om = np.array([omegas[i] for i, _ in probes])[:, None]
-    values = ctx.k_data - (wp * wp) * ctx.m_data + (1j * wp) * (ctx.c_data + om * ctx.g_data)
-    D = sp.csc_matrix((values[0], ctx.indices, ctx.indptr), shape=(ctx.n, ctx.n))
-    worst = 0.0
-    nv = np.linalg.norm(ctx.V)
-    for p, (i, h) in enumerate(probes):
-        u = np.zeros(ctx.n, complex)
-        for x, ch in zip(xh, group.chains):
-            u[ch.rows] = x[i, h] / den[i, h]
-        D.data = values[p]
-        worst = max(worst, float(np.linalg.norm(D @ u - ctx.V) / nv))
-    return worst
+    ii, hh = np.array(probes).T
+    wp, om = w[ii, hh][:, None], omegas[ii][:, None]
+    mats = group.cache.get(("KMCG", id(ctx)))
+    if mats is None:
+        mats = group.cache[("KMCG", id(ctx))] = [
+            sp.csr_matrix(sp.csc_matrix((d.astype(complex), ctx.indices, ctx.indptr), shape=(ctx.n, ctx.n)))
+            for d in (ctx.k_data, ctx.m_data, ctx.c_data, ctx.g_data)]
+    u = np.zeros((ctx.n, len(probes)), complex)
+    for x, ch in zip(xh, group.chains):
+        u[ch.rows] = (x[ii, hh] / den[ii, hh][:, None]).T
+    K, M, C, G = (A @ u for A in mats)
+    r = (K - (wp * wp).T * M + (1j * wp).T * (C + om.T * G)) - ctx.V[:, None]
+    return float(np.linalg.norm(r, axis=0).max() / np.linalg.norm(ctx.V))
 
 
 def solve_shared_block(group: SharedSweep, speeds, history_speeds):
@@ -135,6 +160,7 @@ def solve_shared_block(group: SharedSweep, speeds, history_speeds):
         if H_max:
             w = (np.arange(1, H_max + 1)[None, :] * (group.order * omegas)[:, None]).ravel()
             xs, _ = solve_chains(group.chains, w, np.repeat(omegas, H_max), solves=group.run_pairs or None)
+        mesh_parts = _mesh_parts(xs, group.chains, omegas.size, H_max) if H_max else None
         out = []
         for i, slots in enumerate(group.contexts):
             solved, estimate = [], any(c is not None for c in slots[1:])  # the error estimate's parts only with it
@@ -144,7 +170,7 @@ def solve_shared_block(group: SharedSweep, speeds, history_speeds):
                     continue
                 pair = None
                 if (i, j) in group.shared:
-                    g, U, den, xh, w = _from_base(group, ctx, omegas, xs, H_max)
+                    g, U, den, xh, w = _from_base(group, ctx, omegas, xs, H_max, mesh_parts)
                     if _check(group, ctx, omegas, den, xh, w) <= CHECK_TOLERANCE:
                         pair = g, U
                     else:
