@@ -25,6 +25,35 @@ def test_campbell_at_rest_equals_modes_and_gyroscopic_splits_whirl(ops):
     assert np.max(np.abs(f[1] - f[0]) / f[0]) > 1e-3
 
 
+def test_campbell_branches_solve_the_gyroscopic_problem(ops):
+    """Each branch at speed is an eigenpair of the modal gyroscopic problem (Λ − ω² + iωΩ G_r) y = 0, and the
+    branches are the lowest ω > 0 of its first-order form [[0, I], [−Λ, −Ω G_r]] solved by a general eigensolver."""
+    op = ops[HEAVY]
+    s = op["system"]
+    speeds = np.array([3000.0, 10000.0])
+    f, share = rz.campbell(op, speeds)
+    res = solve_modes(op["model"], rz.CAMPBELL_MODES, mesh_stiffness=s.mean_stiffness,
+                      rolling_stiffness=op.get("rolling_stiffness"))
+    phi = res.shapes[op["model"].free]
+    w2 = (2 * np.pi * res.frequencies) ** 2
+    m = w2.size
+    Gr = phi.T @ (s.G @ phi)
+    assert np.abs(Gr + Gr.T).max() <= 1e-12 * np.abs(Gr).max()  # skew: the Hermitian form applies
+    for k, rpm in enumerate(speeds):
+        om = rpm * 2 * np.pi / 60
+        A = np.block([[np.zeros((m, m)), np.eye(m)], [-np.diag(w2), -om * Gr]])
+        lam, X = np.linalg.eig(A)
+        order = np.argsort(lam.imag[lam.imag > 0])[:f.shape[1]]
+        np.testing.assert_allclose(f[k], lam.imag[lam.imag > 0][order] / (2 * np.pi), rtol=1e-10)
+        x = X[:m, lam.imag > 0][:, order]
+        ref = s.mean_stiffness * np.abs((phi.T @ s.V) @ x) ** 2 / np.einsum("ij,i,ij->j", x.conj(), w2, x).real
+        np.testing.assert_allclose(share[k], ref, rtol=1e-6, atol=1e-10)
+        for j, fj in enumerate(f[k]):
+            wj = 2 * np.pi * fj
+            y = np.linalg.svd(np.diag(w2) - wj ** 2 * np.eye(m) + 1j * wj * om * Gr)[1]
+            assert y[-1] <= 1e-9 * w2.max(), (rpm, j)  # singular at the branch's ω
+
+
 def test_crossings_on_branches_straight_line():
     n = np.linspace(0, 10000, 5)
     f = np.column_stack([np.full(5, 1000.0), 1000.0 + 0.01 * n])

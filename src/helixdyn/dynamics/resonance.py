@@ -51,7 +51,7 @@ def modal_table(op, n_modes=MODES):
     from ..system.modal import solve_modes
     s = op["system"]
     res = solve_modes(op["model"], n_modes, mesh_stiffness=s.mean_stiffness,
-                      rolling_stiffness=op.get("rolling_stiffness"))
+                      rolling_stiffness=op.get("rolling_stiffness"), mesh_search=False)
     return np.asarray(res.frequencies, float), np.asarray(res.mesh_energy, float), list(res.kinds)
 
 
@@ -138,8 +138,10 @@ def campbell(op, speeds_rpm, n_modes=CAMPBELL_MODES, n_out=MODES):
     """Natural frequencies of the rotating (gyroscopic, undamped) system against pinion speed at one torque.
 
     The gyroscopic eigenproblem (K̄ − ω² M + i ω Ω G) φ = 0 is solved on the first ``n_modes`` flexible modes
-    of (K̄, M) (Φᵀ K̄ Φ = Λ, Φᵀ M Φ = I), as the first-order system [[0, I], [−Λ, −Ω ΦᵀGΦ]]; at Ω = 0 it
-    gives the non-rotating frequencies exactly. Branches are sorted by frequency at every speed.
+    of (K̄, M) (Φᵀ K̄ Φ = Λ = W², Φᵀ M Φ = I, G_r = ΦᵀGΦ skew): in the state z = (y', W y) the motion is
+    z' = A z with A = [[−Ω G_r, −W], [W, 0]] real and skew, so its eigenvalues are iω with ω the eigenvalues of the
+    Hermitian −iA (real, in ± pairs; one LAPACK call for every speed), and y = z₂ / W. At Ω = 0 it gives the
+    non-rotating frequencies exactly. Branches are sorted by frequency at every speed.
 
     Returns
     -------
@@ -150,33 +152,25 @@ def campbell(op, speeds_rpm, n_modes=CAMPBELL_MODES, n_out=MODES):
     from ..system.modal import solve_modes
     s = op["system"]
     res = solve_modes(op["model"], n_modes, mesh_stiffness=s.mean_stiffness,
-                      rolling_stiffness=op.get("rolling_stiffness"))
+                      rolling_stiffness=op.get("rolling_stiffness"), mesh_search=False)
     free = op["model"].free
     Phi = res.shapes[free]
     w = 2 * np.pi * np.asarray(res.frequencies, float)
     m = w.size
     Gr = Phi.T @ (s.G @ Phi) if s.G is not None else np.zeros((m, m))
     vr = Phi.T @ s.V
-    kbar = s.mean_stiffness
     speeds = np.asarray(speeds_rpm, float)
     n_out = min(int(n_out), m)
-    freqs = np.empty((speeds.size, n_out))
-    share = np.empty((speeds.size, n_out))
-    for i, rpm in enumerate(speeds):
-        omega = rpm * 2 * np.pi / 60
-        A = np.zeros((2 * m, 2 * m))
-        A[:m, m:] = np.eye(m)
-        A[m:, :m] = -np.diag(w ** 2)
-        A[m:, m:] = -omega * Gr
-        lam, X = np.linalg.eig(A)
-        pos = lam.imag > 0
-        lam, X = lam[pos], X[:m, pos]
-        order = np.argsort(lam.imag)[:n_out]
-        x = X[:, order]
-        freqs[i] = lam.imag[order] / (2 * np.pi)
-        strain = np.einsum("ij,i,ij->j", x.conj(), w ** 2, x).real
-        share[i] = kbar * np.abs(vr @ x) ** 2 / strain
-    return freqs, share
+    omega = speeds * 2 * np.pi / 60
+    A = np.zeros((speeds.size, 2 * m, 2 * m), complex)  # −iA per speed
+    A[:, :m, :m] = 1j * omega[:, None, None] * Gr
+    A[:, :m, m:] = 1j * np.diag(w)
+    A[:, m:, :m] = -1j * np.diag(w)
+    lam, Z = np.linalg.eigh(A)  # ascending: −ω_max .. −ω_min, ω_min .. ω_max
+    x = Z[:, m:, m:m + n_out] / w[None, :, None]  # y = z₂ / W of the n_out lowest ω > 0
+    strain = np.einsum("sij,i,sij->sj", x.conj(), w ** 2, x).real
+    share = s.mean_stiffness * np.abs(np.einsum("i,sij->sj", vr, x)) ** 2 / strain
+    return lam[:, m:m + n_out] / (2 * np.pi), share
 
 
 def crossings_on_branches(speeds_rpm, frequencies, shares, pinion_teeth, harmonics):

@@ -184,7 +184,8 @@ class ModalResult:
         return plot_mode_shapes(self, modes)
 
 
-def solve_modes(model, n_modes=20, *, mesh_stiffness=None, rolling_stiffness=None, method="auto") -> ModalResult:
+def solve_modes(model, n_modes=20, *, mesh_stiffness=None, rolling_stiffness=None, method="auto",
+                mesh_search=True) -> ModalResult:
     """First flexible modes of the system (rigid-body modes removed) with the mean mesh stiffness.
 
     Parameters
@@ -199,6 +200,9 @@ def solve_modes(model, n_modes=20, *, mesh_stiffness=None, rolling_stiffness=Non
         Tangent 6×6 stiffness of each geometric rolling bearing (from `solve_static`).
     method : {"auto", "dense", "sparse"}
         Eigensolver: dense LAPACK, sparse shift-invert ARPACK, or by size.
+    mesh_search : bool
+        Also search the whole spectrum for the dominant mesh modes (`find_mesh_modes`, ``mesh_search`` of the
+        result; most of the cost on a small model); False: only the first ``n_modes`` (``mesh_search`` None).
 
     Returns
     -------
@@ -233,6 +237,7 @@ def solve_modes(model, n_modes=20, *, mesh_stiffness=None, rolling_stiffness=Non
     if model.mesh is not None:
         k = model.mesh.element.stiffness if mesh_stiffness is None else mesh_stiffness
         mesh = _mesh_energy(model, mats, shapes, k)
+    if model.mesh is not None and mesh_search:
         search = find_mesh_modes(model, mats, k, r, method, Kf, Mf)
         top = freqs.max() if freqs.size else 0.0
         beyond = [f for f, e in zip(search["frequencies"], search["mesh_energy"])  # strongest first
