@@ -49,11 +49,15 @@ def workers() -> str:
              "CPU per worker [s] |", "|---|---|---|"]
     for r in d["start"]:
         lines.append(f"| {r['method']} | {r['wall_s']:.2f} | {r['worker_cpu_s']:.2f} |")
-    lines += ["", "| command | 1 worker: wall / CPU [s] | 2 workers: wall / CPU [s] | speed-up | efficiency |",
-              "|---|---|---|---|---|"]
+    own = any("default" in r for r in d["rows"])  # the command's own choice without --workers (its budget's)
+    lines += ["", "| command | 1 worker: wall / CPU [s] | 2 workers: wall / CPU [s] | speed-up | efficiency |"
+              + (" without --workers: workers, wall / CPU [s] |" if own else ""),
+              "|---|---|---|---|---|" + ("---|" if own else "")]
     for r in d["rows"]:
         one = "; ".join(f"{x['wall_s']:.1f} / {x['cpu_s']:.1f}" for x in r["one"])
         two = "; ".join(f"{x['wall_s']:.1f} / {x['cpu_s']:.1f}" for x in r["two"])
         speed = statistics.median(r["speedup"])
-        lines.append(f"| `{r['command']}` | {one} | {two} | {speed:.2f} | {speed / 2:.2f} |")
+        chosen = "; ".join(f"{x['workers']}, {x['wall_s']:.1f} / {x['cpu_s']:.1f}" for x in r.get("default", []))
+        lines.append(f"| `{r['command']}` | {one} | {two} | {speed:.2f} | {speed / 2:.2f} |"
+                     + (f" {chosen or '—'} |" if own else ""))
     return head + "\n".join(lines)
