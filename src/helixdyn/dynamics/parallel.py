@@ -21,7 +21,7 @@ from __future__ import annotations
 from ..errors import HelixdynError, InputError
 from ..threads import usable_cores
 
-__all__ = ["map_blocks", "default_workers", "worker_count", "ClusterError", "CONNECT_TIMEOUT"]
+__all__ = ["map_blocks", "default_workers", "worker_count", "ClusterError", "CONNECT_TIMEOUT", "Connection"]
 
 
 class ClusterError(HelixdynError):
@@ -98,6 +98,39 @@ def connect(workers=1, scheduler=None, preload=()):
                                            silence_logs=logging.ERROR)
     client = distributed.Client(cluster, set_as_default=False)
     return client, cluster
+
+
+class Connection:
+    """A run's Dask client (`connect`), made so that the caller can work meanwhile: a given scheduler is
+    connected at once (an unreachable one fails before any work); local workers are started in a thread, so their
+    fork server imports the `preload` and forks them while the caller computes what the tasks need (on two cores,
+    at the same time); in-process (one worker): no client. A missing dask fails at once in every case."""
+
+    def __init__(self, workers=1, scheduler=None, preload=()):
+        self._future, self._pair = None, (None, None)
+        if scheduler is None and check_workers(workers) > 1:
+            _distributed()
+            from concurrent.futures import ThreadPoolExecutor
+            pool = ThreadPoolExecutor(1)
+            self._future = pool.submit(connect, workers, None, preload)
+            pool.shutdown(wait=False)  # the thread ends with connect; the future keeps its result
+        else:
+            self._pair = connect(workers, scheduler, preload=preload)
+
+    def client(self):
+        """The client, once the workers are up (None in-process); a failed start raises here."""
+        if self._future is not None:
+            self._pair, self._future = self._future.result(), None
+        return self._pair[0]
+
+    def close(self) -> None:
+        """Close the client and its cluster; one still starting (the caller stopped early) once it is up."""
+        if self._future is not None:
+            try:
+                self.client()
+            except Exception:  # noqa: BLE001 - a start that failed has nothing to close
+                pass
+        close(*self._pair)
 
 
 def _worker_start(preload, environ: dict) -> str:

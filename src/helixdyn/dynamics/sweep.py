@@ -163,7 +163,7 @@ def run_sweep(case, speeds_rpm=None, torques=None, errors="short", mesh="linear"
         nonlinear mesh); see the module doc for the variables.
     """
     from ..case import load_case
-    from .parallel import check_workers, close, connect
+    from .parallel import Connection, check_workers
 
     if isinstance(case, str):
         case = load_case(case)
@@ -189,24 +189,25 @@ def run_sweep(case, speeds_rpm=None, torques=None, errors="short", mesh="linear"
     if missing:
         raise InputError("history_speeds_rpm", f"{missing[0]:g} r/min is not a speed of the sweep grid")
     es = case.errors(errors) if not hasattr(errors, "pinion") else errors
-    # before any work: an unreachable scheduler fails at once; local workers fork with the blocks' code imported
-    client, cluster = connect(workers, scheduler, preload=SWEEP_PRELOAD)
+    # before any work: an unreachable scheduler fails at once; local workers fork with the blocks' code imported,
+    # started in a thread while this process runs the LTCA and builds the contexts (`parallel.Connection`)
+    cluster = Connection(workers, scheduler, SWEEP_PRELOAD)
     try:
         if mesh == "nonlinear":
             from .nonlinear_sweep import sweep_nonlinear
             return sweep_nonlinear(case, speeds, torques, es, workers=workers, scheduler=scheduler, ltca=ltca,
-                                   progress=progress, resonances=resonances, client=client,
+                                   progress=progress, resonances=resonances, client=cluster.client(),
                                    history_speeds_rpm=hist, error_estimate=error_estimate, coarse_ltca=coarse_ltca,
                                    **(nonlinear or {}))
         return _sweep_linear(case, speeds, torques, es, ltca, harmonics, samples_per_mesh, hist, block_speeds,
-                             resonances, workers, scheduler, client, progress, mesh_stiffness, error_estimate,
+                             resonances, workers, scheduler, cluster, progress, mesh_stiffness, error_estimate,
                              coarse_ltca, receptances)
     finally:
-        close(client, cluster)
+        cluster.close()
 
 
 def _sweep_linear(case, speeds, torques, es, ltca, harmonics, samples_per_mesh, hist, block_speeds, resonances,
-                  workers, scheduler, client, progress, mesh_stiffness="secant", error_estimate=True, coarse_ltca=None,
+                  workers, scheduler, cluster, progress, mesh_stiffness="secant", error_estimate=True, coarse_ltca=None,
                   receptances="shared"):
     from . import linearisation as lin
     from .parallel import worker_count
@@ -251,6 +252,7 @@ def _sweep_linear(case, speeds, torques, es, ltca, harmonics, samples_per_mesh, 
     from .base_receptance import solve_tasks, sweep_receptances
     from .peak_prediction import forcing_harmonics
     kept = forcing_harmonics(mesh_periods) if resonances else 0  # what the predicted peaks take of the receptances
+    client = cluster.client()
     results, fallbacks = solve_tasks(contexts, tasks, speeds, step, len(torques), receptances, progress, client,
                                      kept)
     solve_seconds = _time.perf_counter() - t_solve
