@@ -124,7 +124,8 @@ def _pairs(name: str, args: list, repeat: int, exe: str, tmp: str, default=False
                     sys.exit(f"{name} --workers {w} ({tree} tree) failed with exit code {code}")
                 run = {"wall_s": wall, "cpu_s": cpu}
                 if w == "default":  # what the command chose (its manifest)
-                    run["workers"] = json.loads(Path(out, "run.json").read_text(encoding="utf-8"))["workers"]
+                    manifest = next(Path(out).rglob("run.json"))  # <out>/<case>/<run name>/run.json
+                    run["workers"] = json.loads(manifest.read_text(encoding="utf-8"))["workers"]
                 runs[(tree, w)].append(run)
                 print(f"{name} --workers {w} ({tree} tree): {wall:.1f} s wall, {cpu:.1f} s CPU (load "
                       f"{os.getloadavg()[0]:.2f})" + (f", chose {run['workers']}" if "workers" in run else ""),
