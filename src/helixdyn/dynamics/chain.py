@@ -55,6 +55,13 @@ class Chain:
     ptr: np.ndarray  # (m+1,)
     below: np.ndarray
     fill: np.ndarray  # (2, f) entries of L + U outside the pattern of S
+    # the compiled kernel's program: slots of L + U (S's COO entries first, in their order, then the fill)
+    slot_count: int = 0
+    diag: np.ndarray = None  # (m,) the pivots' slots
+    lower: np.ndarray = None  # (len(below),) slot of L[i, k] for each i of below[ptr[k]:ptr[k+1]]
+    upper: np.ndarray = None  # (len(below),) slot of U[k, i]
+    update: np.ndarray = None  # slots of (i, j) over i, j in below[ptr[k]:ptr[k+1]], row-major, from update_ptr[k]
+    update_ptr: np.ndarray = None  # (m+1,)
 
     @property
     def size(self) -> int:
@@ -71,6 +78,24 @@ class Chain:
         """S(w, Ω) of the chain as a CSC matrix (the fallback's and the tests' reference)."""
         vals = self.K - w * w * self.M + 1j * w * (self.C + omega * self.G)
         return sp.csc_matrix((vals, (self.i, self.j)), shape=(self.size, self.size))
+
+
+def _with_program(ch: Chain) -> Chain:
+    """``ch`` with its compiled kernel's program (the slots each elimination step reads and updates)."""
+    m, nnz = ch.size, ch.i.size
+    pos = np.full((m, m), -1, np.int64)
+    pos[ch.i, ch.j] = np.arange(nnz)
+    pos[ch.fill[0], ch.fill[1]] = nnz + np.arange(ch.fill.shape[1])
+    empty = np.flatnonzero(pos[np.arange(m), np.arange(m)] < 0)  # a zero pivot (the residual check catches it)
+    pos[empty, empty] = nnz + ch.fill.shape[1] + np.arange(empty.size)
+    steps = [ch.below[ch.ptr[k]:ch.ptr[k + 1]] for k in range(m)]
+    ch.slot_count = nnz + ch.fill.shape[1] + empty.size
+    ch.diag = pos[np.arange(m), np.arange(m)]
+    ch.lower = np.concatenate([pos[R, k] for k, R in enumerate(steps)] + [np.zeros(0, np.int64)])
+    ch.upper = np.concatenate([pos[k, R] for k, R in enumerate(steps)] + [np.zeros(0, np.int64)])
+    ch.update = np.concatenate([pos[R[:, None], R[None, :]].ravel() for R in steps] + [np.zeros(0, np.int64)])
+    ch.update_ptr = np.concatenate([[0], np.cumsum([R.size * R.size for R in steps])]).astype(np.int64)
+    return ch
 
 
 def _dropped(A):
@@ -128,9 +153,10 @@ def chains(K, M, C, G, V) -> list[Chain]:
             filled[b, k] = filled[k, b] = True
             filled[np.ix_(b, b)] = True
         filled[local.row, local.col] = False
-        out.append(Chain(rows, local.row.astype(np.int64), local.col.astype(np.int64), *vals, V[rows].copy(),
-                         ptr, np.concatenate(below).astype(np.int64) if below else np.zeros(0, np.int64),
-                         np.array(np.nonzero(filled), np.int64)))
+        out.append(_with_program(Chain(
+            rows, local.row.astype(np.int64), local.col.astype(np.int64), *vals, V[rows].copy(), ptr,
+            np.concatenate(below).astype(np.int64) if below else np.zeros(0, np.int64),
+            np.array(np.nonzero(filled), np.int64))))
     return out
 
 
@@ -182,8 +208,9 @@ def solve_chains(chain_list, w, omega, *, batch=256, solves=None):
     for ch in chain_list:
         x = np.empty((w.size, ch.size), complex)
         if kernel is not None:
-            bad = np.flatnonzero(kernel.solve_chain(ch.i, ch.j, ch.K, ch.M, ch.C, ch.G, ch.v, ch.ptr, ch.below,
-                                                    ch.fill[0], ch.fill[1], w, omega, x, RESIDUAL_TOLERANCE))
+            bad = np.flatnonzero(kernel.solve_chain(
+                ch.i, ch.j, ch.K, ch.M, ch.C, ch.G, ch.v, ch.ptr, ch.below, ch.slot_count, ch.diag, ch.lower,
+                ch.upper, ch.update, ch.update_ptr, w, omega, x, RESIDUAL_TOLERANCE))
         else:
             bad = []
             for a in range(0, w.size, batch):

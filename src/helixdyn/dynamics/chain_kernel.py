@@ -1,63 +1,128 @@
 """`chain`'s static elimination compiled with numba: a whole batch of (ω, Ω) in one call.
 
 The same algorithm as `chain._eliminate` (the minimum-degree order's static pattern, no pivoting, then the
-residual of every solve), on one dense m × m work array whose pattern entries are reset per solve. Imported only
-when numba is installed (``pip install helixdyn[fast]``); the compiled code is cached next to this file.
+residual of every solve), on the chain's compact program (`chain.Chain.slot_count` entries of L + U, the slots
+each elimination step reads and updates): ``LANES`` solves at a time, real and imaginary parts in separate arrays
+with the lane innermost, so that every step is one contiguous loop over the lanes (vectorised by the compiler).
+Imported only when numba is installed (``pip install helixdyn[fast]``); the compiled code is cached next to this
+file (or in numba's user cache where the install is read-only).
 """
 from __future__ import annotations
 
 import numpy as np
 from numba import njit
 
+#: solves eliminated together: their slots of L + U (real and imaginary) stay in the core's cache
+LANES = 64
 
-@njit(cache=True)
-def solve_chain(ri, ci, K, M, C, G, v, ptr, below, fi, fj, w, omega, x, tolerance):  # pragma: no cover - compiled
-    """x[n] = S(w[n], omega[n])⁻¹ v for every n, in place; returns a flag per solve (True: residual above
-    ``tolerance`` relative to ‖v‖, or not finite). ``fi, fj``: the fill entries (zeroed before each solve)."""
-    m = v.size
+
+@njit(cache=True, error_model="numpy")
+def _assemble(ri, K, M, C, G, v, slots, ww, w2, wd, nb, Are, Aim, yre, yim):  # pragma: no cover - compiled
+    """S's values into their slots (the fill's slots zeroed), y = v."""
     nnz = ri.size
-    N = w.size
-    A = np.zeros((m, m), np.complex128)
-    vals = np.empty(nnz, np.complex128)
-    y = np.empty(m, np.complex128)
+    for s in range(nnz, slots):
+        for b in range(nb):
+            Are[s, b] = 0.0
+            Aim[s, b] = 0.0
+    for e in range(nnz):
+        k, mm, c, g = K[e], M[e], C[e], G[e]
+        for b in range(nb):
+            Are[e, b] = k - w2[b] * mm
+            Aim[e, b] = ww[b] * c + wd[b] * g
+    for k in range(v.size):
+        for b in range(nb):
+            yre[k, b] = v[k]
+            yim[k, b] = 0.0
+
+
+@njit(cache=True, error_model="numpy")
+def _factor(ptr, below, diag, lower, upper, update, update_ptr, nb, Are, Aim, yre, yim, pre, pim, lre,
+            lim):  # pragma: no cover - compiled
+    """L U in the slots (pre, pim: the pivots' reciprocals), and the forward substitution of y."""
+    for k in range(ptr.size - 1):
+        d = diag[k]
+        for b in range(nb):
+            a, c = Are[d, b], Aim[d, b]
+            q = 1.0 / (a * a + c * c)
+            pre[k, b] = a * q
+            pim[k, b] = -c * q
+        r = ptr[k + 1] - ptr[k]
+        for p in range(r):
+            i, s = below[ptr[k] + p], lower[ptr[k] + p]
+            for b in range(nb):
+                a, c = Are[s, b], Aim[s, b]
+                lr = a * pre[k, b] - c * pim[k, b]
+                li = a * pim[k, b] + c * pre[k, b]
+                Are[s, b], Aim[s, b], lre[b], lim[b] = lr, li, lr, li
+                yre[i, b] -= lr * yre[k, b] - li * yim[k, b]
+                yim[i, b] -= lr * yim[k, b] + li * yre[k, b]
+            t0 = update_ptr[k] + p * r
+            for q in range(r):
+                t, u = update[t0 + q], upper[ptr[k] + q]
+                for b in range(nb):
+                    Are[t, b] -= lre[b] * Are[u, b] - lim[b] * Aim[u, b]
+                    Aim[t, b] -= lre[b] * Aim[u, b] + lim[b] * Are[u, b]
+
+
+@njit(cache=True, error_model="numpy")
+def _back(ptr, below, upper, nb, Are, Aim, yre, yim, pre, pim):  # pragma: no cover - compiled
+    """The back substitution U x = y, in y."""
+    for k in range(ptr.size - 2, -1, -1):
+        for p in range(ptr[k], ptr[k + 1]):
+            j, u = below[p], upper[p]
+            for b in range(nb):
+                yre[k, b] -= Are[u, b] * yre[j, b] - Aim[u, b] * yim[j, b]
+                yim[k, b] -= Are[u, b] * yim[j, b] + Aim[u, b] * yre[j, b]
+        for b in range(nb):
+            a, c = yre[k, b], yim[k, b]
+            yre[k, b] = a * pre[k, b] - c * pim[k, b]
+            yim[k, b] = a * pim[k, b] + c * pre[k, b]
+
+
+@njit(cache=True, error_model="numpy")
+def _residual(ri, ci, K, M, C, G, v, ww, w2, wd, nb, yre, yim, rre, rim):  # pragma: no cover - compiled
+    """r = S y − v."""
+    for i in range(v.size):
+        for b in range(nb):
+            rre[i, b] = -v[i]
+            rim[i, b] = 0.0
+    for e in range(ri.size):
+        i, j, k, mm, c, g = ri[e], ci[e], K[e], M[e], C[e], G[e]
+        for b in range(nb):
+            vr = k - w2[b] * mm
+            vi = ww[b] * c + wd[b] * g
+            rre[i, b] += vr * yre[j, b] - vi * yim[j, b]
+            rim[i, b] += vr * yim[j, b] + vi * yre[j, b]
+
+
+@njit(cache=True, error_model="numpy")
+def solve_chain(ri, ci, K, M, C, G, v, ptr, below, slots, diag, lower, upper, update, update_ptr, w, omega, x,
+                tolerance):  # pragma: no cover - compiled
+    """x[n] = S(w[n], omega[n])⁻¹ v for every n, in place; returns a flag per solve (True: residual above
+    ``tolerance`` relative to ‖v‖, or not finite). The program (``slots`` … ``update_ptr``): `chain.Chain`'s."""
+    m, N, B = v.size, w.size, LANES
+    Are, Aim = np.empty((slots, B)), np.empty((slots, B))
+    yre, yim, pre, pim = np.empty((m, B)), np.empty((m, B)), np.empty((m, B)), np.empty((m, B))
+    rre, rim = np.empty((m, B)), np.empty((m, B))
+    lre, lim, ww, w2, wd = np.empty(B), np.empty(B), np.empty(B), np.empty(B), np.empty(B)
     bad = np.zeros(N, np.bool_)
-    r = np.empty(m, np.complex128)
     vnorm = np.sqrt(np.sum(v * v))
-    for n in range(N):
-        wn = w[n]
-        damp = wn * omega[n]
-        for e in range(fi.size):
-            A[fi[e], fj[e]] = 0.0
-        for e in range(nnz):
-            vals[e] = complex(K[e] - wn * wn * M[e], wn * C[e] + damp * G[e])
-            A[ri[e], ci[e]] = vals[e]
-        for k in range(m):
-            y[k] = v[k]
-        for k in range(m):
-            piv = A[k, k]
-            for p in range(ptr[k], ptr[k + 1]):
-                i = below[p]
-                lk = A[i, k] / piv
-                A[i, k] = lk
-                for q in range(ptr[k], ptr[k + 1]):
-                    j = below[q]
-                    A[i, j] -= lk * A[k, j]
-                y[i] -= lk * y[k]
-        for k in range(m - 1, -1, -1):
-            acc = y[k]
-            for p in range(ptr[k], ptr[k + 1]):
-                acc -= A[k, below[p]] * y[below[p]]
-            y[k] = acc / A[k, k]
-        res = 0.0
-        r[:] = 0.0
-        for e in range(nnz):
-            r[ri[e]] += vals[e] * y[ci[e]]
-        finite = True
-        for i in range(m):
-            d = r[i] - v[i]
-            res += d.real * d.real + d.imag * d.imag
-            x[n, i] = y[i]
-            if not (np.isfinite(y[i].real) and np.isfinite(y[i].imag)):
-                finite = False
-        bad[n] = (not finite) or np.sqrt(res) > tolerance * vnorm
+    for n0 in range(0, N, B):
+        nb = min(B, N - n0)
+        for b in range(nb):
+            ww[b] = w[n0 + b]
+            w2[b] = ww[b] * ww[b]
+            wd[b] = ww[b] * omega[n0 + b]
+        _assemble(ri, K, M, C, G, v, slots, ww, w2, wd, nb, Are, Aim, yre, yim)
+        _factor(ptr, below, diag, lower, upper, update, update_ptr, nb, Are, Aim, yre, yim, pre, pim, lre, lim)
+        _back(ptr, below, upper, nb, Are, Aim, yre, yim, pre, pim)
+        _residual(ri, ci, K, M, C, G, v, ww, w2, wd, nb, yre, yim, rre, rim)
+        for b in range(nb):
+            res = 0.0
+            finite = True
+            for i in range(m):
+                res += rre[i, b] * rre[i, b] + rim[i, b] * rim[i, b]
+                x[n0 + b, i] = complex(yre[i, b], yim[i, b])
+                finite = finite and np.isfinite(yre[i, b]) and np.isfinite(yim[i, b])
+            bad[n0 + b] = (not finite) or np.sqrt(res) > tolerance * vnorm
     return bad
