@@ -14,6 +14,7 @@ S⁻¹V are zero).
 """
 from __future__ import annotations
 
+import threading
 from dataclasses import dataclass
 
 import numpy as np
@@ -183,6 +184,17 @@ def _eliminate(ch: Chain, w, omega):
     return y, ~(ok & np.all(np.isfinite(y), axis=1))
 
 
+_WORK = threading.local()  # the compiled kernel's work arrays, per thread, kept (grown as needed)
+
+
+def _work(slots, m, lanes):
+    """Work arrays of the compiled kernel for chains up to ``slots`` slots and ``m`` DOFs (this thread's)."""
+    have = getattr(_WORK, "arrays", None)
+    if have is None or have[0].shape[1] < slots or have[1].shape[1] < m:
+        have = _WORK.arrays = (np.zeros((2, slots, lanes)), np.zeros((6, m, lanes)), np.zeros((5, lanes)))
+    return have
+
+
 def _kernel(solves):
     def load():
         from . import chain_kernel
@@ -201,16 +213,18 @@ def solve_chains(chain_list, w, omega, *, batch=256, solves=None):
     complex arrays, one per chain; every solve checked by its residual (`RESIDUAL_TOLERANCE`), the failures
     solved again by a sparse LU with partial pivoting. ``solves``: the run's (ω, Ω) pairs (chooses the kernel;
     default this call's). Returns (list, number of solves redone)."""
-    w = np.asarray(w, float).ravel()
-    omega = np.broadcast_to(np.asarray(omega, float), w.shape).ravel()
+    w = np.ascontiguousarray(np.asarray(w, float).ravel())  # one specialisation of the compiled kernel
+    omega = np.ascontiguousarray(np.broadcast_to(np.asarray(omega, float), w.shape).ravel())
     kernel = _kernel(w.size if solves is None else solves)
     out, redone = [], 0
+    if kernel is not None and chain_list:
+        work = _work(max(c.slot_count for c in chain_list), max(c.size for c in chain_list), kernel.LANES)
     for ch in chain_list:
         x = np.empty((w.size, ch.size), complex)
         if kernel is not None:
             bad = np.flatnonzero(kernel.solve_chain(
                 ch.i, ch.j, ch.K, ch.M, ch.C, ch.G, ch.v, ch.ptr, ch.below, ch.slot_count, ch.diag, ch.lower,
-                ch.upper, ch.update, ch.update_ptr, w, omega, x, RESIDUAL_TOLERANCE))
+                ch.upper, ch.update, ch.update_ptr, w, omega, x, RESIDUAL_TOLERANCE, *work))
         else:
             bad = []
             for a in range(0, w.size, batch):

@@ -14,6 +14,9 @@ from numba import njit
 
 #: solves eliminated together: their slots of L + U (real and imaginary) stay in the core's cache
 LANES = 64
+#: lanes the compiler's vectorised loop takes at a time (the loops over the lanes run to a multiple of it: a
+#: remainder would run lane by lane, ~5× slower for the 31 harmonics of a harmonic-balance point)
+VECTOR = 16
 
 
 @njit(cache=True, error_model="numpy")
@@ -97,26 +100,29 @@ def _residual(ri, ci, K, M, C, G, v, ww, w2, wd, nb, yre, yim, rre, rim):  # pra
 
 @njit(cache=True, error_model="numpy")
 def solve_chain(ri, ci, K, M, C, G, v, ptr, below, slots, diag, lower, upper, update, update_ptr, w, omega, x,
-                tolerance):  # pragma: no cover - compiled
+                tolerance, slot_work, row_work, lane_work):  # pragma: no cover - compiled
     """x[n] = S(w[n], omega[n])⁻¹ v for every n, in place; returns a flag per solve (True: residual above
-    ``tolerance`` relative to ‖v‖, or not finite). The program (``slots`` … ``update_ptr``): `chain.Chain`'s."""
+    ``tolerance`` relative to ‖v‖, or not finite). The program (``slots`` … ``update_ptr``): `chain.Chain`'s; the
+    work arrays (2, ≥ slots, LANES), (6, ≥ m, LANES), (5, LANES) (the caller's, kept: a fresh ~1 MB per call
+    costs more in page faults than the solves of a harmonic-balance point)."""
     m, N, B = v.size, w.size, LANES
-    Are, Aim = np.empty((slots, B)), np.empty((slots, B))
-    yre, yim, pre, pim = np.empty((m, B)), np.empty((m, B)), np.empty((m, B)), np.empty((m, B))
-    rre, rim = np.empty((m, B)), np.empty((m, B))
-    lre, lim, ww, w2, wd = np.empty(B), np.empty(B), np.empty(B), np.empty(B), np.empty(B)
+    Are, Aim = slot_work[0], slot_work[1]
+    yre, yim, pre, pim, rre, rim = row_work[0], row_work[1], row_work[2], row_work[3], row_work[4], row_work[5]
+    lre, lim, ww, w2, wd = lane_work[0], lane_work[1], lane_work[2], lane_work[3], lane_work[4]
     bad = np.zeros(N, np.bool_)
     vnorm = np.sqrt(np.sum(v * v))
     for n0 in range(0, N, B):
         nb = min(B, N - n0)
-        for b in range(nb):
-            ww[b] = w[n0 + b]
+        lanes = min(B, -(-nb // VECTOR) * VECTOR)  # whole vectors: the spare lanes repeat the batch's last solve
+        for b in range(lanes):
+            n = n0 + min(b, nb - 1)
+            ww[b] = w[n]
             w2[b] = ww[b] * ww[b]
-            wd[b] = ww[b] * omega[n0 + b]
-        _assemble(ri, K, M, C, G, v, slots, ww, w2, wd, nb, Are, Aim, yre, yim)
-        _factor(ptr, below, diag, lower, upper, update, update_ptr, nb, Are, Aim, yre, yim, pre, pim, lre, lim)
-        _back(ptr, below, upper, nb, Are, Aim, yre, yim, pre, pim)
-        _residual(ri, ci, K, M, C, G, v, ww, w2, wd, nb, yre, yim, rre, rim)
+            wd[b] = ww[b] * omega[n]
+        _assemble(ri, K, M, C, G, v, slots, ww, w2, wd, lanes, Are, Aim, yre, yim)
+        _factor(ptr, below, diag, lower, upper, update, update_ptr, lanes, Are, Aim, yre, yim, pre, pim, lre, lim)
+        _back(ptr, below, upper, lanes, Are, Aim, yre, yim, pre, pim)
+        _residual(ri, ci, K, M, C, G, v, ww, w2, wd, lanes, yre, yim, rre, rim)
         for b in range(nb):
             res = 0.0
             finite = True
