@@ -1,0 +1,160 @@
+"""The chains' elimination (`dynamics.chain`) measured alone, optionally paired against another checkout.
+
+    python bench/bench_chains.py [--against DIR] [--rounds 3] [--fig8]
+
+Rows (CPU time, one BLAS thread, best of the repeats in each round):
+- per (ω, Ω) pair for all of yuan2018's six chains (its 2500 N m short-term context, 40 speeds × 31 harmonics =
+  1240 pairs as a sweep block solves them), the compiled kernel and the numpy elimination;
+- the chain part of the harmonic-balance point (yuan2018, 2500 N m, 5000 r/min, its H harmonics): `solve_chains`
+  alone and the whole `harmonic_balance._chain_receptances` (with its full residual), warm, compiled kernel;
+- numba's load in a fresh process (import of `chain_kernel` and its first call): cold (an empty numba cache:
+  compile) and warm (the cache the cold run wrote);
+- with ``--fig8``: the Fig. 8 map as bench_floors.py's row times it (`run_sweep` of yuan2018, 1 worker, error
+  estimate on, in a process warmed by its LTCA and a 2-speed sweep, so numba's load falls inside the timed run),
+  CPU [s] of the run alone (without the full-LU peer).
+
+``--against DIR``: the same rows measured with ``DIR/src`` on the path (a second checkout, e.g.
+``git worktree add /tmp/base 24acf22``), each round running this tree and that one one after the other in fresh
+processes, and the ratios (this / that) of each round's rows; pairs measured at the same moment of the load.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+LOAD = """
+import time, numpy as np
+c = time.process_time()
+from helixdyn.dynamics import chain
+ch = chain.chains(*[__import__('scipy.sparse', fromlist=['x']).identity(2, format='csc')] * 4, np.ones(2))
+import os; os.environ['HELIXDYN_CHAIN_SOLVER'] = 'compiled'
+c1 = time.process_time()
+chain.solve_chains(ch, np.ones(3), np.ones(3))
+print(time.process_time() - c1)
+"""
+
+
+def _best(fn, repeat):
+    times = []
+    for _ in range(repeat):
+        c = time.process_time()
+        fn()
+        times.append(time.process_time() - c)
+    return min(times)
+
+
+def fig8():
+    """CPU [s] of the default Fig. 8 map, timed as `floors_sweep.fig8_row` times it."""
+    from helixdyn.case import load_case
+    from helixdyn.dynamics.sweep import DEFAULT_TORQUES, run_sweep
+    from helixdyn.pipeline import run_ltca
+    case = load_case("yuan2018")
+    run_ltca(case, torques=list(DEFAULT_TORQUES), errors="short")
+    run_sweep(case, [1000.0, 1025.0], [100.0], workers=1)
+    c = time.process_time()
+    run_sweep(case, workers=1)
+    return time.process_time() - c
+
+
+def measure(repeat=5):
+    """The rows of this process's helixdyn (a dict of numbers)."""
+    from helixdyn.case import load_case
+    from helixdyn.dynamics import base_receptance, chain, harmonic_balance
+    from helixdyn.dynamics.run import operating_point
+    from helixdyn.dynamics.sweep_point import build_context
+    from helixdyn.pipeline import run_ltca
+    from helixdyn.threads import single_blas_thread
+    case = load_case("yuan2018")
+    op = operating_point(case, 2500.0, run_ltca(case, torques=[2500.0], errors="short"), speed_rpm=5000.0)
+    ctx = build_context(op)
+    chains = chain.chains(*base_receptance.base_matrices(ctx), ctx.V)
+    om = np.linspace(1000.0, 10000.0, 40) * 2 * np.pi / 60
+    w = (np.arange(1, 32)[None, :] * (ctx.order * om)[:, None]).ravel()
+    o = np.repeat(om, 31)
+    out = {}
+    s = op["system"]
+    H = s.mesh.response_harmonics()
+    wh = np.arange(1, H + 1) * s.fundamental
+    with single_blas_thread():
+        for kernel in ("compiled", "numpy"):
+            os.environ["HELIXDYN_CHAIN_SOLVER"] = kernel
+            chain.solve_chains(chains, w[:64], o[:64])
+            out[f"pair_us_{kernel}"] = 1e6 * _best(lambda: chain.solve_chains(chains, w, o), repeat) / w.size
+        os.environ["HELIXDYN_CHAIN_SOLVER"] = "compiled"
+        harmonic_balance._chain_receptances(s, wh)
+        hb = s.__dict__["_receptance_chains"][0]
+        out["hb_solve_chains_ms"] = 1e3 * _best(lambda: chain.solve_chains(hb, wh, s.speed), 5 * repeat)
+        out["hb_chain_receptances_ms"] = 1e3 * _best(lambda: harmonic_balance._chain_receptances(s, wh), 5 * repeat)
+    os.environ.pop("HELIXDYN_CHAIN_SOLVER")
+    out["hb_harmonics"] = H
+    out["pairs"] = w.size
+    return out
+
+
+def load_times(src=None):
+    """numba's load [s CPU] in fresh processes: (cold: an empty cache, warm: the cache the cold run wrote)."""
+    env = dict(os.environ)
+    if src is not None:
+        env["PYTHONPATH"] = str(Path(src) / "src")
+    with tempfile.TemporaryDirectory() as cache:
+        env["NUMBA_CACHE_DIR"] = cache
+        run = [sys.executable, "-c", LOAD]
+        cold, warm = (float(subprocess.run(run, env=env, capture_output=True, text=True, check=True).stdout)
+                      for _ in range(2))
+    return cold, warm
+
+
+def one(src=None, repeat=5, with_fig8=False):
+    """The rows of a fresh process on this tree (or on ``src``'s)."""
+    env = dict(os.environ)
+    if src is not None:
+        env["PYTHONPATH"] = str(Path(src) / "src")
+
+    def inner(*flag):
+        got = subprocess.run([sys.executable, __file__, *flag], env=env, capture_output=True, text=True, check=True)
+        return json.loads(got.stdout.strip().splitlines()[-1])
+    row = inner("--inner", str(repeat))
+    if with_fig8:
+        row["fig8_cpu_s"] = inner("--inner-fig8")["fig8_cpu_s"]
+    row["load_cold_s"], row["load_warm_s"] = load_times(src)
+    return row
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--against", help="a second checkout to pair against (its src/ on the path)")
+    p.add_argument("--rounds", type=int, default=3)
+    p.add_argument("--repeat", type=int, default=5)
+    p.add_argument("--fig8", action="store_true", help="also the Fig. 8 map's CPU in a fresh process")
+    p.add_argument("--inner", type=int, help=argparse.SUPPRESS)
+    p.add_argument("--inner-fig8", action="store_true", help=argparse.SUPPRESS)
+    a = p.parse_args(argv)
+    if a.inner:
+        print(json.dumps(measure(a.inner)))
+        return
+    if a.inner_fig8:
+        print(json.dumps({"fig8_cpu_s": fig8()}))
+        return
+    print(f"load average at start: {os.getloadavg()}")
+    for r in range(a.rounds):
+        this = one(repeat=a.repeat, with_fig8=a.fig8)
+        print(f"round {r + 1} this:  {json.dumps(this)}")
+        if a.against:
+            that = one(a.against, a.repeat, a.fig8)
+            print(f"round {r + 1} that:  {json.dumps(that)}")
+            print(f"round {r + 1} ratio: " + ", ".join(f"{k} {this[k] / that[k]:.3f}" for k in this
+                                                       if k not in ("pairs", "hb_harmonics")))
+    print(f"load average at end: {os.getloadavg()}")
+
+
+if __name__ == "__main__":
+    main()
