@@ -24,7 +24,7 @@ from scipy.sparse.csgraph import connected_components
 
 from ..kernel_choice import choose_kernel
 
-__all__ = ["Chain", "chains", "solve_chains", "RESIDUAL_TOLERANCE", "COMPILED_MIN_SOLVES"]
+__all__ = ["Chain", "Chains", "chains", "solve_chains", "RESIDUAL_TOLERANCE", "COMPILED_MIN_SOLVES"]
 
 #: entries of an assembled matrix below this fraction of its largest are its round-off and are dropped (they would
 #: couple the chains; the caller's check against the full D_n guards the drop)
@@ -99,6 +99,23 @@ def _with_program(ch: Chain) -> Chain:
     return ch
 
 
+class Chains(list):
+    """The `Chain` s of one structure (a list), with their programs concatenated for one call of the compiled
+    kernel (made once, on first use)."""
+
+    def packed(self):
+        """(at, the concatenated arrays) of `chain_kernel.solve_chains`."""
+        if getattr(self, "_packed", None) is None:
+            names = ("i", "j", "K", "M", "C", "G", "v", "ptr", "below", "diag", "lower", "upper", "update",
+                     "update_ptr")
+            cat = {k: np.concatenate([getattr(c, k) for c in self]) for k in names}
+            at = np.zeros((len(self) + 1, 4), np.int64)
+            at[1:] = np.cumsum([(c.size, c.i.size, c.below.size, c.update.size) for c in self], axis=0)
+            slots = np.array([c.slot_count for c in self], np.int64)
+            self._packed = (at, *(cat[k] for k in names[:9]), slots, *(cat[k] for k in names[9:]))
+        return self._packed
+
+
 def _dropped(A):
     A = sp.csr_matrix(A, dtype=float, copy=True)
     if A.nnz:
@@ -132,13 +149,13 @@ def minimum_degree(pattern):
     return np.array(order, int), later
 
 
-def chains(K, M, C, G, V) -> list[Chain]:
+def chains(K, M, C, G, V) -> Chains:
     """The `Chain` s of S = K − ω² M + iω (C + Ω G) that V touches (sparse n × n matrices, V (n,))."""
     mats = [_dropped(A) for A in (K, M, C, G)]
     pattern = sp.csr_matrix(sum(abs(A) for A in mats))
     count, label = connected_components(pattern, directed=False)
     V = np.asarray(V, float)
-    out = []
+    out = Chains()
     for c in np.unique(label[V != 0]):
         idx = np.flatnonzero(label == c)
         order, later = minimum_degree(pattern[idx][:, idx])
@@ -184,6 +201,16 @@ def _eliminate(ch: Chain, w, omega):
     return y, ~(ok & np.all(np.isfinite(y), axis=1))
 
 
+def _eliminate_batches(ch: Chain, w, omega, batch):
+    """(x (N, m), the solves that failed) of one chain by `_eliminate`, ``batch`` solves at a time."""
+    x = np.empty((w.size, ch.size), complex)
+    bad = []
+    for a in range(0, w.size, batch):
+        x[a:a + batch], fail = _eliminate(ch, w[a:a + batch], omega[a:a + batch])
+        bad.extend(a + np.flatnonzero(fail))
+    return x, bad
+
+
 _WORK = threading.local()  # the compiled kernel's work arrays, per thread, kept (grown as needed)
 
 
@@ -213,23 +240,22 @@ def solve_chains(chain_list, w, omega, *, batch=256, solves=None):
     complex arrays, one per chain; every solve checked by its residual (`RESIDUAL_TOLERANCE`), the failures
     solved again by a sparse LU with partial pivoting. ``solves``: the run's (ω, Ω) pairs (chooses the kernel;
     default this call's). Returns (list, number of solves redone)."""
-    w = np.ascontiguousarray(np.asarray(w, float).ravel())  # one specialisation of the compiled kernel
-    omega = np.ascontiguousarray(np.broadcast_to(np.asarray(omega, float), w.shape).ravel())
+    w = np.array(w, float).ravel()  # writable and contiguous: one specialisation of the compiled kernel
+    speeds = np.empty_like(w)
+    speeds[:] = np.asarray(omega, float).ravel() if np.ndim(omega) else omega
+    omega = speeds
     kernel = _kernel(w.size if solves is None else solves)
-    out, redone = [], 0
     if kernel is not None and chain_list:
-        work = _work(max(c.slot_count for c in chain_list), max(c.size for c in chain_list), kernel.LANES)
-    for ch in chain_list:
-        x = np.empty((w.size, ch.size), complex)
-        if kernel is not None:
-            bad = np.flatnonzero(kernel.solve_chain(
-                ch.i, ch.j, ch.K, ch.M, ch.C, ch.G, ch.v, ch.ptr, ch.below, ch.slot_count, ch.diag, ch.lower,
-                ch.upper, ch.update, ch.update_ptr, w, omega, x, RESIDUAL_TOLERANCE, *work))
-        else:
-            bad = []
-            for a in range(0, w.size, batch):
-                x[a:a + batch], fail = _eliminate(ch, w[a:a + batch], omega[a:a + batch])
-                bad.extend(a + np.flatnonzero(fail))
+        packed = (chain_list if isinstance(chain_list, Chains) else Chains(chain_list)).packed()
+        at = packed[0]
+        x_all = np.empty((w.size, int(at[-1, 0])), complex)
+        work = _work(int(packed[10].max()), int(np.diff(at[:, 0]).max()), kernel.LANES)
+        flags = kernel.solve_chains(*packed, w, omega, x_all, RESIDUAL_TOLERANCE, *work)
+        parts = [(x_all[:, at[c, 0]:at[c + 1, 0]], np.flatnonzero(flags[c])) for c in range(len(chain_list))]
+    else:
+        parts = [_eliminate_batches(ch, w, omega, batch) for ch in chain_list]
+    out, redone = [], 0
+    for ch, (x, bad) in zip(chain_list, parts):
         for n in bad:
             x[n] = spla.splu(ch.sparse(w[n], omega[n]), permc_spec="MMD_AT_PLUS_A").solve(ch.v.astype(complex))
         redone += len(bad)

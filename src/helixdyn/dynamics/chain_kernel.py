@@ -99,17 +99,13 @@ def _residual(ri, ci, K, M, C, G, v, ww, w2, wd, nb, yre, yim, rre, rim):  # pra
 
 
 @njit(cache=True, error_model="numpy")
-def solve_chain(ri, ci, K, M, C, G, v, ptr, below, slots, diag, lower, upper, update, update_ptr, w, omega, x,
-                tolerance, slot_work, row_work, lane_work):  # pragma: no cover - compiled
-    """x[n] = S(w[n], omega[n])⁻¹ v for every n, in place; returns a flag per solve (True: residual above
-    ``tolerance`` relative to ‖v‖, or not finite). The program (``slots`` … ``update_ptr``): `chain.Chain`'s; the
-    work arrays (2, ≥ slots, LANES), (6, ≥ m, LANES), (5, LANES) (the caller's, kept: a fresh ~1 MB per call
-    costs more in page faults than the solves of a harmonic-balance point)."""
+def _solve_one(ri, ci, K, M, C, G, v, ptr, below, slots, diag, lower, upper, update, update_ptr, w, omega, x,
+                tolerance, slot_work, row_work, lane_work, bad):  # pragma: no cover - compiled
+    """`solve_chains` on one chain (``x`` its columns, ``bad`` its flags)."""
     m, N, B = v.size, w.size, LANES
     Are, Aim = slot_work[0], slot_work[1]
     yre, yim, pre, pim, rre, rim = row_work[0], row_work[1], row_work[2], row_work[3], row_work[4], row_work[5]
     lre, lim, ww, w2, wd = lane_work[0], lane_work[1], lane_work[2], lane_work[3], lane_work[4]
-    bad = np.zeros(N, np.bool_)
     vnorm = np.sqrt(np.sum(v * v))
     for n0 in range(0, N, B):
         nb = min(B, N - n0)
@@ -131,4 +127,23 @@ def solve_chain(ri, ci, K, M, C, G, v, ptr, below, slots, diag, lower, upper, up
                 x[n0 + b, i] = complex(yre[i, b], yim[i, b])
                 finite = finite and np.isfinite(yre[i, b]) and np.isfinite(yim[i, b])
             bad[n0 + b] = (not finite) or np.sqrt(res) > tolerance * vnorm
+
+
+@njit(cache=True, error_model="numpy")
+def solve_chains(at, ri, ci, K, M, C, G, v, ptr, below, slots, diag, lower, upper, update, update_ptr, w, omega,
+                 x, tolerance, slot_work, row_work, lane_work):  # pragma: no cover - compiled
+    """x[n, rows of chain c] = S_c(w[n], omega[n])⁻¹ v_c for every chain c and every n, in place; returns a flag
+    per chain and solve (True: residual above ``tolerance`` relative to ‖v_c‖, or not finite). The chains'
+    programs (`chain.Chain`'s) concatenated: chain c's rows, COO entries, ``below`` entries and ``update`` entries
+    from ``at[c]`` to ``at[c + 1]`` (columns 0 to 3; its ``ptr`` and ``update_ptr`` from ``at[c, 0] + c``), its
+    slots ``slots[c]``. The work arrays (2, ≥ slots, LANES), (6, ≥ m, LANES), (5, LANES) are the caller's (kept:
+    a fresh ~1 MB per call costs more in page faults than the solves of a harmonic-balance point)."""
+    bad = np.zeros((slots.size, w.size), np.bool_)
+    for c in range(slots.size):
+        r0, r1, e0, e1 = at[c, 0], at[c + 1, 0], at[c, 1], at[c + 1, 1]
+        b0, b1, u0, u1 = at[c, 2], at[c + 1, 2], at[c, 3], at[c + 1, 3]
+        _solve_one(ri[e0:e1], ci[e0:e1], K[e0:e1], M[e0:e1], C[e0:e1], G[e0:e1], v[r0:r1], ptr[r0 + c:r1 + c + 1],
+                   below[b0:b1], slots[c], diag[r0:r1], lower[b0:b1], upper[b0:b1], update[u0:u1],
+                   update_ptr[r0 + c:r1 + c + 1], w, omega, x[:, r0:r1], tolerance, slot_work, row_work,
+                   lane_work, bad[c])
     return bad
