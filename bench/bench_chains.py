@@ -6,7 +6,9 @@ Rows (CPU time, one BLAS thread, best of the repeats in each round):
 - per (ω, Ω) pair for all of yuan2018's six chains (its 2500 N m short-term context, 40 speeds × 31 harmonics =
   1240 pairs as a sweep block solves them), the compiled kernel and the numpy elimination;
 - the chain part of the harmonic-balance point (yuan2018, 2500 N m, 5000 r/min, its H harmonics): `solve_chains`
-  alone and the whole `harmonic_balance._chain_receptances` (with its full residual), warm, compiled kernel;
+  alone and the whole `harmonic_balance._chain_receptances` (with its full residual), warm, compiled kernel; and
+  the whole point (`solve_harmonic_balance`, no Floquet) warm on the chains and as it runs by default (SuperLU
+  per harmonic): with numba's warm load (below) they give the points a process must solve to repay the load;
 - numba's load in a fresh process (import of `chain_kernel` and its first call): cold (an empty numba cache:
   compile) and warm (the cache the cold run wrote);
 - with ``--fig8``: the Fig. 8 map as bench_floors.py's row times it (`run_sweep` of yuan2018, 1 worker, error
@@ -94,6 +96,12 @@ def measure(repeat=5):
         hb = s.__dict__["_receptance_chains"][0]
         out["hb_solve_chains_ms"] = 1e3 * _best(lambda: chain.solve_chains(hb, wh, s.speed), 5 * repeat)
         out["hb_chain_receptances_ms"] = 1e3 * _best(lambda: harmonic_balance._chain_receptances(s, wh), 5 * repeat)
+        out["hb_point_compiled_ms"] = 1e3 * _best(lambda: harmonic_balance.solve_harmonic_balance(
+            s, stability=False), 3 * repeat)
+        os.environ["HELIXDYN_CHAIN_SOLVER"] = "auto"  # a point's H pairs: SuperLU per harmonic
+        lu = s.with_speed(s.speed)
+        out["hb_point_default_ms"] = 1e3 * _best(lambda: harmonic_balance.solve_harmonic_balance(
+            lu, stability=False), 3 * repeat)
     os.environ.pop("HELIXDYN_CHAIN_SOLVER")
     out["hb_harmonics"] = H
     out["pairs"] = w.size

@@ -31,10 +31,13 @@ __all__ = ["Chain", "Chains", "chains", "solve_chains", "RESIDUAL_TOLERANCE", "C
 DROP = 1e-15
 #: a solve whose residual ‖S x − V‖ / ‖V‖ exceeds this is solved again by a sparse LU with pivoting
 RESIDUAL_TOLERANCE = 1e-10
-#: (ω, Ω) pairs of a run from which the compiled kernel (`chain_kernel`) is used when numba is installed: its import
-#: and cached code cost ~0.6 s of CPU once per process (measured unprofiled: import 0.25 s, cache load 0.3 s), and
-#: it saves ~0.13 ms a pair on yuan2018 (20 against 150 µs for its 6 chains); the choice depends on the count only
-#: (not on what a process loaded before: a worker and the caller give the same bits);
+#: (ω, Ω) pairs of a run from which the compiled kernel (`chain_kernel`) is used when numba is installed: numba's
+#: import and the load of the cached code cost ~0.5 s of CPU once per process (numba's own: its import ~0.2 s and
+#: its typing and target registries ~0.25 s, whatever the kernel; a new install's first run compiles, ~5 s), and
+#: it saves ~0.18 ms a pair on yuan2018 (~10 against ~190 µs for its 6 chains, `bench/bench_chains.py`), so it repays
+#: the load from ~3000 pairs and the first compile from ~30000; the choice depends on the count only (not on what
+#: a process loaded before: a worker and the caller give the same bits); a harmonic-balance point (H pairs, ~5 ms
+#: saved) repays the load only from ~100 points a process, so it is not compiled by default;
 #: ``HELIXDYN_CHAIN_SOLVER=numpy|compiled`` chooses for every run
 COMPILED_MIN_SOLVES = 10000
 
