@@ -182,26 +182,30 @@ def chains(K, M, C, G, V) -> Chains:
 
 
 def _eliminate(ch: Chain, w, omega):
-    """x (N, m) of the batch by the static elimination, vectorised over the batch (numpy)."""
+    """x (N, m) of the batch by the static elimination on the chain's program (its L + U slots), vectorised over
+    the batch (numpy; the batch innermost: each step's slots are contiguous rows), and the failed solves (N,)."""
     N, m = w.size, ch.size
-    vals = ch.K - (w * w)[:, None] * ch.M + (1j * w)[:, None] * (ch.C + omega[:, None] * ch.G)
-    A = np.zeros((N, m, m), complex)
-    A[:, ch.i, ch.j] = vals
-    y = np.broadcast_to(ch.v.astype(complex), (N, m)).copy()
+    vals = ch.K[:, None] - (w * w) * ch.M[:, None] + (1j * w) * (ch.C[:, None] + omega * ch.G[:, None])
+    A = np.zeros((ch.slot_count, N), complex)
+    A[:ch.i.size] = vals
+    y = np.repeat(ch.v.astype(complex)[:, None], N, axis=1)
+    ptr, below, lower, upper, diag = ch.ptr, ch.below, ch.lower, ch.upper, ch.diag
     for k in range(m):
-        R = ch.below[ch.ptr[k]:ch.ptr[k + 1]]
-        if R.size:
-            lk = A[:, R, k] / A[:, k, k][:, None]
-            A[:, R[:, None], R[None, :]] -= lk[:, :, None] * A[:, k, R][:, None, :]
-            y[:, R] -= lk * y[:, k:k + 1]
+        a, b = ptr[k], ptr[k + 1]
+        if a < b:
+            lk = A[lower[a:b]] / A[diag[k]]
+            A[lower[a:b]] = lk
+            A[ch.update[ch.update_ptr[k]:ch.update_ptr[k + 1]]] -= (lk[:, None] * A[upper[a:b]][None]).reshape(-1, N)
+            y[below[a:b]] -= lk * y[k]
     for k in range(m - 1, -1, -1):
-        R = ch.below[ch.ptr[k]:ch.ptr[k + 1]]
-        acc = y[:, k] - np.einsum("nj,nj->n", A[:, k, R], y[:, R]) if R.size else y[:, k]
-        y[:, k] = acc / A[:, k, k]
-    r = np.zeros((N, m), complex)
-    np.add.at(r, (slice(None), ch.i), vals * y[:, ch.j])
-    ok = np.linalg.norm(r - ch.v, axis=1) <= RESIDUAL_TOLERANCE * np.linalg.norm(ch.v)
-    return y, ~(ok & np.all(np.isfinite(y), axis=1))
+        a, b = ptr[k], ptr[k + 1]
+        if a < b:
+            y[k] -= np.einsum("jn,jn->n", A[upper[a:b]], y[below[a:b]])
+        y[k] /= A[diag[k]]
+    r = np.zeros((m, N), complex)
+    np.add.at(r, ch.i, vals * y[ch.j])
+    ok = np.linalg.norm(r - ch.v[:, None], axis=0) <= RESIDUAL_TOLERANCE * np.linalg.norm(ch.v)
+    return y.T, ~(ok & np.all(np.isfinite(y), axis=0))
 
 
 def _eliminate_batches(ch: Chain, w, omega, batch):
