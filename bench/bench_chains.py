@@ -15,6 +15,10 @@ Rows (CPU time, one BLAS thread, best of the repeats in each round):
   estimate on, in a process warmed by its LTCA and a 2-speed sweep, so numba's load falls inside the timed run),
   CPU [s] of the run alone (without the full-LU peer).
 
+``--interleave DIR``: the per-pair and harmonic-balance `solve_chains` rows of this tree and of ``DIR``'s
+`dynamics/chain.py` and `chain_kernel.py` (loaded beside this tree's, under other names) alternated call by call
+in one process, best of each: the pairing that the load disturbs least.
+
 ``--against DIR``: the same rows measured with ``DIR/src`` on the path (a second checkout, e.g.
 ``git worktree add /tmp/base 24acf22``), each round running this tree and that one one after the other in fresh
 processes, and the ratios (this / that) of each round's rows; pairs measured at the same moment of the load.
@@ -108,6 +112,61 @@ def measure(repeat=5):
     return out
 
 
+def _other_chain(src):
+    """``src``'s `chain` module, loaded beside this tree's (its compiled kernel under another name)."""
+    import importlib.util
+    import types
+    base = Path(src) / "src" / "helixdyn" / "dynamics"
+    spec = importlib.util.spec_from_file_location("other_chain_kernel", base / "chain_kernel.py")
+    kernel = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(kernel)
+    text = (base / "chain.py").read_text().replace("from ..kernel_choice import", "from helixdyn.kernel_choice import")
+    text = text.replace("from . import chain_kernel", "import sys; chain_kernel = sys.modules['other_chain_kernel']")
+    module = types.ModuleType("other_chain")
+    sys.modules["other_chain_kernel"] = kernel
+    exec(compile(text, str(base / "chain.py"), "exec"), module.__dict__)
+    return module
+
+
+def interleaved(src, repeat=15):
+    """{row: (this, that)} of the per-pair (compiled, numpy) and the harmonic-balance point's `solve_chains` [µs a
+    pair, ms], this tree's chain module and ``src``'s alternated in one process."""
+    from helixdyn.case import load_case
+    from helixdyn.dynamics import base_receptance, chain
+    from helixdyn.dynamics.run import operating_point
+    from helixdyn.dynamics.sweep_point import build_context
+    from helixdyn.pipeline import run_ltca
+    from helixdyn.threads import single_blas_thread
+    other = _other_chain(src)
+    case = load_case("yuan2018")
+    op = operating_point(case, 2500.0, run_ltca(case, torques=[2500.0], errors="short"), speed_rpm=5000.0)
+    ctx = build_context(op)
+    mats = base_receptance.base_matrices(ctx)
+    ours, theirs = chain.chains(*mats, ctx.V), other.chains(*mats, ctx.V)
+    om = np.linspace(1000.0, 10000.0, 40) * 2 * np.pi / 60
+    w = (np.arange(1, 32)[None, :] * (ctx.order * om)[:, None]).ravel()
+    o = np.repeat(om, 31)
+    s = op["system"]
+    wh = np.arange(1, s.mesh.response_harmonics() + 1) * s.fundamental
+    cases = {"pair_us_compiled": ("compiled", w, o, 1e6 / w.size), "pair_us_numpy": ("numpy", w, o, 1e6 / w.size),
+             "hb_solve_chains_ms": ("compiled", wh, np.full(wh.size, s.speed), 1e3)}
+    best = {k: [np.inf, np.inf] for k in cases}
+    with single_blas_thread():
+        for r in range(repeat):
+            for key, (kernel, ww, oo, unit) in cases.items():
+                if key == "pair_us_numpy" and r >= max(3, repeat // 5):
+                    continue
+                os.environ["HELIXDYN_CHAIN_SOLVER"] = kernel
+                for j, (module, chs) in enumerate(((chain, ours), (other, theirs))):
+                    if r == 0:
+                        module.solve_chains(chs, ww[:40], oo[:40])
+                    c = time.process_time()
+                    module.solve_chains(chs, ww, oo)
+                    best[key][j] = min(best[key][j], (time.process_time() - c) * unit)
+    os.environ.pop("HELIXDYN_CHAIN_SOLVER")
+    return best
+
+
 def load_times(src=None):
     """numba's load [s CPU] in fresh processes: (cold: an empty cache, warm: the cache the cold run wrote)."""
     env = dict(os.environ)
@@ -143,6 +202,7 @@ def main(argv=None):
     p.add_argument("--rounds", type=int, default=3)
     p.add_argument("--repeat", type=int, default=5)
     p.add_argument("--fig8", action="store_true", help="also the Fig. 8 map's CPU in a fresh process")
+    p.add_argument("--interleave", help="a second checkout whose chain module runs alternated with this one's")
     p.add_argument("--inner", type=int, help=argparse.SUPPRESS)
     p.add_argument("--inner-fig8", action="store_true", help=argparse.SUPPRESS)
     a = p.parse_args(argv)
@@ -153,6 +213,11 @@ def main(argv=None):
         print(json.dumps({"fig8_cpu_s": fig8()}))
         return
     print(f"load average at start: {os.getloadavg()}")
+    if a.interleave:
+        for key, (this, that) in interleaved(a.interleave).items():
+            print(f"interleaved {key}: this {this:.3f}, that {that:.3f}, ratio {this / that:.3f}")
+        print(f"load average at end: {os.getloadavg()}")
+        return
     for r in range(a.rounds):
         this = one(repeat=a.repeat, with_fig8=a.fig8)
         print(f"round {r + 1} this:  {json.dumps(this)}")
