@@ -31,7 +31,7 @@ from pathlib import Path
 
 import floors_sweep
 import numpy as np
-from timing import best
+from timing import best, dgemm_rate
 
 HERE = Path(__file__).resolve().parent
 
@@ -53,13 +53,7 @@ def bandwidth_at(nbytes, repeat=5):
 
 def rates():
     """Single-thread dgemm [FLOP/s] and DRAM copy bandwidth [B/s] measured now."""
-    from helixdyn.threads import single_blas_thread
-    rng = np.random.default_rng(0)
-    a, b = rng.random((500, 500)), rng.random((500, 500))
-    with single_blas_thread():
-        t, _ = cpu_best(lambda: [a @ b for _ in range(10)], 5)
-    flops = 10 * 2 * 500 ** 3 / t
-    return flops, bandwidth_at(64 * 2 ** 20)
+    return dgemm_rate(), bandwidth_at(64 * 2 ** 20)
 
 
 def lu_flops(D):

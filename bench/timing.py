@@ -27,3 +27,62 @@ def ltca_arguments(doc: str):
     parser.add_argument("extra", nargs="*", help="extra arguments for helixdyn ltca")
     exe = shutil.which("helixdyn") or sys.exit("helixdyn is not installed (pip install -e .)")
     return parser.parse_args(), exe
+
+
+def spread(times) -> float:
+    """Relative spread (max − min) / min of repeated timings: the noise of a row measured in its own run."""
+    return (max(times) - min(times)) / min(times) if len(times) > 1 and min(times) > 0 else 0.0
+
+
+def best_noise(times) -> float:
+    """Relative noise of a best-of timing: (second best − best) / best (how well the least disturbed batch
+    repeats in its run)."""
+    t = sorted(times)
+    return (t[1] - t[0]) / t[0] if len(t) > 1 and t[0] > 0 else 0.0
+
+
+def dgemm_rate(repeat=5) -> float:
+    """Single-thread dgemm rate [FLOP/s] measured now (10 products of 500 × 500, the best of `repeat`, CPU time)."""
+    import numpy as np
+
+    from helixdyn.threads import single_blas_thread
+    rng = np.random.default_rng(0)
+    a, b = rng.random((500, 500)), rng.random((500, 500))
+    with single_blas_thread():
+        t, _ = best(lambda: [a @ b for _ in range(10)], repeat, clock=time.process_time)
+    return 10 * 2 * 500 ** 3 / t
+
+
+def commit() -> str:
+    """The source tree measured: ``git describe``-like short hash, ``+dirty`` when it has uncommitted changes."""
+    import subprocess
+    from pathlib import Path
+    root = Path(__file__).resolve().parents[1]
+    try:
+        head = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=root, capture_output=True, text=True,
+                              check=True).stdout.strip()
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no", "src"], cwd=root,
+                               capture_output=True, text=True, check=True).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+    return head + ("+dirty" if dirty else "")
+
+
+def write_measurements(kind: str, data: dict, out=None):
+    """Write `data` with the machine, the load before (``data['load0']``) and now, the commit and the time to
+    bench/measurements/`kind`/<YYYY-MM-DDTHHMM>.json (names sort by time; docs/doctables.py renders the newest),
+    or to `out`; returns the path."""
+    import datetime
+    import json
+    import os
+    import platform
+    from pathlib import Path
+
+    import numpy as np
+    now = datetime.datetime.now(datetime.UTC)
+    head = dict(date=f"{now:%Y-%m-%d %H:%M} UTC", load=[round(data.pop("load0"), 2), round(os.getloadavg()[0], 2)],
+                machine=f"{platform.machine()}, {os.cpu_count()} CPUs, numpy {np.__version__}", commit=commit())
+    path = Path(out) if out else Path(__file__).resolve().parent / "measurements" / kind / f"{now:%Y-%m-%dT%H%M}.json"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps({**head, **data}, indent=1, ensure_ascii=False) + "\n", encoding="utf-8")
+    return path
