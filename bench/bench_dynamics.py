@@ -92,8 +92,9 @@ def hb_rows(case, ltca, flops):
             times, st = cpu_times(lambda: stability_summary(s), rep)
             m, steps = 2 * st["modes"], st["steps_per_period"]
             record(f"floquet-{es}-{torque:g}", f"Floquet multipliers of that point ({st['modes']} modes ≤ "
-                                               f"{st['max_frequency_Hz']:.0f} Hz, {steps} steps), max |λ| = "
-                                               f"{st['floquet_max_abs']:.4f}", "ms", 1e3 * min(times),
+                                               f"{st['max_frequency_Hz']:.0f} Hz, {steps} steps), largest "
+                                               f"multiplier modulus {st['floquet_max_abs']:.4f}", "ms",
+                   1e3 * min(times),
                    1e3 * steps * 2.0 * m ** 3 / flops, f"one dense {m} × {m} product per step at dgemm rate",
                    best_noise(times))
 

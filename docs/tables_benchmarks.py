@@ -18,6 +18,24 @@ def _g(value: float) -> str:
     return f"{value:.3g}"
 
 
+def _solver_lines(rows) -> list[str]:
+    """The table of solver rows: measured, floor and its bound, their ratio, the peer and its ratio to ours (a row
+    whose solve failed says so)."""
+    lines = ["| what | measured | floor | bound of the floor | measured / floor | peer | peer / measured |",
+             "|---|---|---|---|---|---|---|"]
+    for r in rows:
+        if r["measured"] is None:
+            lines.append(f"| {r['what']} | failed | — | — | — | none run | — |")
+            continue
+        wall = " (wall)" if r.get("clock") == "wall" else ""
+        peer = (f"{r['peer_name']}: {_g(r['peer'])} {r['unit']}" if r["peer"] is not None else
+                r.get("peer_name") or "none run")
+        ratio = _g(r["peer"] / r["measured"]) if r["peer"] is not None else "—"
+        lines.append(f"| {r['what']} | {_g(r['measured'])} {r['unit']}{wall} | {_g(r['floor'])} {r['unit']} | "
+                     f"{r['bound']} | {_g(r['measured'] / r['floor'])} | {peer} | {ratio} |")
+    return lines
+
+
 @table("benchmarks-floors")
 def floors() -> str:
     d = newest_measurements()
@@ -26,14 +44,31 @@ def floors() -> str:
             f"{d['dgemm_GFLOPs']:.1f} GFLOP/s, DRAM copy bandwidth {d['bandwidth_GBs']:.1f} GB/s, both measured "
             "in the same run. CPU time unless the row says wall. The peer ratio is the peer's time over ours "
             "(above 1: helixdyn is faster).\n\n")
-    lines = ["| what | measured | floor | bound of the floor | measured / floor | peer | peer / measured |",
-             "|---|---|---|---|---|---|---|"]
-    for r in d["rows"]:
-        peer = f"{r['peer_name']}: {_g(r['peer'])} {r['unit']}" if r["peer"] is not None else "none run"
-        ratio = _g(r["peer"] / r["measured"]) if r["peer"] is not None else "—"
-        lines.append(f"| {r['what']} | {_g(r['measured'])} {r['unit']} | {_g(r['floor'])} {r['unit']} | "
-                     f"{r['bound']} | {_g(r['measured'] / r['floor'])} | {peer} | {ratio} |")
-    return head + "\n".join(lines)
+    return head + "\n".join(_solver_lines(d["rows"]))
+
+
+def _solver_head(d, command, clocks) -> str:
+    return (f"Measured {d['date']} by `{command}` (`{d['file']}`, source tree {d['commit']}), 1-minute load "
+            f"{d['load'][0]:g} before and {d['load'][1]:g} after, {d['machine']}; single-thread dgemm "
+            f"{d['dgemm_GFLOPs']:.1f} GFLOP/s measured in the same run. {clocks} The peer ratio is the peer's time "
+            "over ours (above 1: helixdyn is faster).\n\n")
+
+
+@table("benchmarks-ltca")
+def ltca() -> str:
+    d = newest_measurements("ltca")
+    command = "python bench/bench_ltca.py" + (" --quick" if d.get("quick") else "")
+    head = _solver_head(d, command, "Wall time (the best of interleaved batches for one solve, the median of "
+                                    "repeated runs for `solve_seconds`); the contact solves on one BLAS thread.")
+    return head + "\n".join(_solver_lines(d["rows"]))
+
+
+@table("benchmarks-dynamics")
+def dynamics() -> str:
+    d = newest_measurements("dynamics")
+    head = _solver_head(d, "python bench/bench_dynamics.py", "CPU time on one BLAS thread (the best of a few "
+                                                             "calls) unless the row says wall.")
+    return head + "\n".join(_solver_lines(d["rows"]))
 
 
 def _median(runs, key="cpu_s") -> float:

@@ -1,0 +1,151 @@
+"""Generated table of docs/benchmarks.md: each benchmark figure now next to its value of 2026-12-20 (the regression
+view, see docs/doctables.py).
+
+The baseline is bench/measurements/baseline/2026-12-20.json, which ``bench/extract_baseline.py`` reads from the git
+history of docs/benchmarks.md (tests/structure/test_benchmark_baseline.py keeps it equal to that source); the
+figures now come from the newest measurements file of each bench script. A figure is flagged slower when it
+exceeds the baseline's high end (its range, when that day gave one) by more than the noise measured in its
+own run, faster when below the low end by as much.
+"""
+from __future__ import annotations
+
+import json
+import statistics
+
+from doctables import MEASUREMENTS, newest_measurements, table
+
+
+def _rel(values) -> float:
+    """(max − min) / min of repeated runs: their noise (0 for one run)."""
+    values = list(values)
+    return (max(values) - min(values)) / min(values) if len(values) > 1 else 0.0
+
+
+def _runs(runs, clock):
+    return dict(value=statistics.median(r[clock] for r in runs), noise=_rel(r[clock] for r in runs))
+
+
+def _solver(kind, *keys, what=None):
+    """The figure of solver rows `keys` of bench/measurements/`kind` (the slowest when several: the baseline gave
+    one range for them): their measured time, or their ratio to their floor when `what` is "×"."""
+    def get(src):
+        d = src[kind]
+        rows = [r for r in d["rows"] if r["key"] in keys]
+        if not rows or any(r["measured"] is None for r in rows):
+            return dict(failed=True, file=d["file"], load=d["load"])
+        value = max(r["measured"] / r["floor"] if what == "×" else r["measured"] for r in rows)
+        return dict(value=value, noise=max(r["spread"] for r in rows), clock=rows[0].get("clock", "cpu"),
+                    file=d["file"], load=d["load"])
+    return get
+
+
+def _command(name, clock, peer=False):
+    def get(src):
+        d = src["commands"]
+        r = next(r for r in d["rows"] if r["name"] == name)
+        out = _runs(r["runs"], clock)
+        if peer:  # ours over the peer's (the coupled job over the uncoupled one)
+            out = dict(value=out["value"] / _runs(r["peer"], clock)["value"], noise=out["noise"])
+        return dict(out, clock=clock[:-2], file=d["file"], load=r["load"])
+    return get
+
+
+def _cold(process=None, ratio=None):
+    def get(src):
+        d = src["cold_start"]
+        out = _runs(d["runs"][process], "wall_s") if process else dict(value=d["ratios"][ratio], noise=0.0)
+        return dict(out, clock="wall", file=d["file"], load=d["load"])
+    return get
+
+
+def _floors(start, part):
+    def get(src):
+        d = src["floors"]
+        r = next(r for r in d["rows"] if r["what"].startswith(start))
+        value = {"measured": r["measured"], "peer": r.get("peer"), "ratio": r["measured"] / (r.get("peer") or 1)}
+        return dict(value=value[part], noise=0.0, clock="cpu", file=d["file"], load=d["load"])
+    return get
+
+
+def _workers(workers):
+    def get(src):
+        d = src["workers"]
+        return dict(_runs(d["rows"][0][workers], "wall_s"), clock="wall", file=d["file"], load=d["load"])
+    return get
+
+
+#: the baseline's key -> where the figure is now
+NOW = {
+    "ltca-figures": _cold("ltca"), "ltca-no-figures": _cold("ltca --no-figures"),
+    "cold-figures-ratio": _cold(ratio="figures / no figures (wall)"),
+    "cold-over-bare": _cold(ratio="ltca - bare imports (wall) [s]"),
+    "cmd-long": _command("long-term", "wall_s"), "ltca-long": _solver("ltca", "ltca-long"),
+    "cmd-hunting": _command("hunting", "wall_s"), "ltca-short": _solver("ltca", "ltca-short"),
+    "cmd-coupled-ratio": _command("coupled", "cpu_s", peer=True),
+    "contact-default-warm": _solver("ltca", "contact-default-warm-500", "contact-default-warm-1500", what="×"),
+    "contact-default-cold": _solver("ltca", "contact-default-cold-500", "contact-default-cold-1500", what="×"),
+    "contact-fine-warm": _solver("ltca", "contact-fine-warm-500", "contact-fine-warm-1500", what="×"),
+    "contact-fine-cold": _solver("ltca", "contact-fine-cold-500", "contact-fine-cold-1500", what="×"),
+    "ltca-stalls": _solver("ltca", "ltca-stalls", what="×"),
+    "hb-short-2500": _solver("dynamics", "hb-short-2500"), "floquet-short-2500": _solver("dynamics",
+                                                                                       "floquet-short-2500"),
+    "hb-long-2500": _solver("dynamics", "hb-long-2500"), "hb-long-300": _solver("dynamics", "hb-long-300"),
+    "floquet-long-300": _solver("dynamics", "floquet-long-300"),
+    "newmark-step": _solver("dynamics", "newmark-step"), "newmark-loop": _solver("dynamics", "newmark-loop"),
+    "fig8": _floors("Fig. 8 map", "measured"), "sweep-point": _floors("sweep point of a user's", "peer"),
+    "sweep-point-pair-ratio": _floors("sweep point of a user's", "ratio"),
+    "cmd-nonlinear": _command("nonlinear", "wall_s"), "tolerance-2": _workers("two"), "tolerance-1": _workers("one"),
+    "cmd-design": _command("design", "cpu_s"), "cmd-study": _command("study", "cpu_s"),
+}
+
+
+def verdict(base, now) -> str:
+    """slower / faster beyond the noise of the run now, else within it."""
+    if now.get("failed"):
+        return "**failed now**"
+    noise = 1.0 + now["noise"]
+    if now["value"] > base["high"] * noise:
+        return "**slower**"
+    return "faster" if now["value"] < base["low"] / noise else "within noise"
+
+
+def _figure(b) -> str:
+    """The baseline's row (its first words) and the figure's text in it, without Markdown code marks."""
+    what = b["what"] if len(b["what"]) <= 60 else b["what"][:60].rsplit(" ", 1)[0] + " …"
+    return f"{what}: “{b['text'].replace('`', '')}”".replace("`", "")
+
+
+def _value(v: float, unit: str) -> str:
+    return f"{v:.3g} {unit}" if unit != "×" else f"{v:.3g}×"
+
+
+@table("benchmarks-regression")
+def regression() -> str:
+    base = json.loads((MEASUREMENTS / "baseline" / "2026-12-20.json").read_text(encoding="utf-8"))
+    src = {k: newest_measurements(k) for k in ("ltca", "dynamics", "commands", "cold_start", "workers")}
+    src["floors"] = newest_measurements()
+    path, _, commit = base["source"].partition(" at ")
+    head = (f"The figures of {base['date']} read from `{path}` at {commit[:7]} by `python bench/extract_baseline.py` "
+            "(`bench/measurements/baseline/2026-12-20.json`), each next to the same figure in the newest "
+            "measurements file now. Slower or faster: beyond the baseline's range (when it gave one) by more than "
+            "the noise measured in the run now (the relative spread of its repeats; 0 where it ran once). The loads "
+            "differ: wall times at a load above 2 are up to several times their idle value; CPU times and ratios "
+            "measured in one run are the figures to compare.\n\n")
+    lines = ["| figure (its row on 2026-12-20) | 2026-12-20 (load) | now (load, file) | now / then | noise now | "
+             "verdict |", "|---|---|---|---|---|---|"]
+    counts = {}
+    for b in base["figures"]:
+        now = NOW[b["key"]](src)
+        v = verdict(b, now)
+        counts[v] = counts.get(v, 0) + 1
+        then = _value(b["value"], b["unit"]) + (f" ({b['low']:g}–{b['high']:g})" if b["low"] != b["high"] else "")
+        load = f"{now['load'][0]:g}–{now['load'][1]:g}"
+        if now.get("failed"):
+            lines.append(f"| {_figure(b)} | {then} {b['clock']} ({b['load']}) | failed ({load}, "
+                         f"`{now['file']}`) | — | — | {v} |")
+            continue
+        lines.append(f"| {_figure(b)} | {then} {b['clock']} ({b['load']}) | "
+                     f"{_value(now['value'], b['unit'])} {now['clock']} ({load}, `{now['file']}`) | "
+                     f"{now['value'] / b['value']:.2f} | {100 * now['noise']:.0f} % | {v} |")
+    summary = ", ".join(f"{k.strip('*')} {n}" for k, n in sorted(counts.items()))
+    return head + f"Of {len(base['figures'])} figures: {summary}.\n\n" + "\n".join(lines)

@@ -1,0 +1,61 @@
+"""The regression view's baseline (bench/measurements/baseline/2026-12-20.json) says what its source says: the
+figures of docs/benchmarks.md in git history, read by bench/extract_baseline.py; and every figure has a place in
+the measurements now (docs/tables_bench_regression.py). The table itself is kept current by test_doc_tables."""
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT / "bench"))
+sys.path.insert(0, str(ROOT / "docs"))
+import doctables  # noqa: E402
+import extract_baseline  # noqa: E402
+
+doctables.load_generators()
+regression = sys.modules["doctables_tables_bench_regression"]
+
+
+def _source():
+    try:
+        return extract_baseline.git_text()
+    except (OSError, subprocess.CalledProcessError):
+        pytest.skip(f"git history without {extract_baseline.COMMIT[:7]} (a shallow clone): the source is not here")
+
+
+def test_the_baseline_file_is_what_git_history_gives():
+    data = json.loads(extract_baseline.OUT.read_text(encoding="utf-8"))
+    assert data == extract_baseline.extract(_source())
+
+
+def test_each_baseline_figure_is_the_number_its_row_prints():
+    text = _source()
+    rows = {r[0]: r[2] for r in extract_baseline.table_rows(text)}
+    for f in json.loads(extract_baseline.OUT.read_text(encoding="utf-8"))["figures"]:
+        assert f["text"] in rows[f["what"]], f["key"]
+        assert f["low"] <= f["value"] <= f["high"], f["key"]
+        printed = [float(t) for t in doctables.NUMBER.findall(f["text"])]
+        assert any(abs(p - f["value"]) < 1e-9 for p in printed) or f["low"] != f["high"], f["key"]
+
+
+def test_a_row_missing_from_the_source_is_an_error_not_a_guess():
+    text = _source()
+    broken = text.replace("| default short-term set, solve only |", "| renamed row |")
+    with pytest.raises(ValueError, match="ltca-short: 0 rows"):
+        extract_baseline.extract(broken)
+
+
+def test_every_baseline_figure_has_a_figure_now():
+    keys = [f["key"] for f in json.loads(extract_baseline.OUT.read_text(encoding="utf-8"))["figures"]]
+    assert sorted(keys) == sorted(regression.NOW)
+
+
+def test_verdict_is_slower_only_beyond_the_range_and_the_noise():
+    base = dict(low=5.8, high=7.9)
+    assert regression.verdict(base, dict(value=8.5, noise=0.1)) == "within noise"
+    assert regression.verdict(base, dict(value=8.8, noise=0.1)) == "**slower**"
+    assert regression.verdict(base, dict(value=5.0, noise=0.1)) == "faster"
+    assert regression.verdict(base, dict(value=5.5, noise=0.1)) == "within noise"
+    assert regression.verdict(base, dict(failed=True)) == "**failed now**"
