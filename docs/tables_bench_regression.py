@@ -10,6 +10,7 @@ own run, faster when below the low end by as much.
 from __future__ import annotations
 
 import json
+import re
 import statistics
 
 from doctables import MEASUREMENTS, newest_measurements, table
@@ -51,9 +52,17 @@ def _command(name, clock, peer=False):
 
 
 def _cold(process=None, ratio=None):
+    """A process of the cold-start file (median wall of its runs), or one of its paired figures (its noise: the
+    spread of the interleaved pairs' own figures)."""
     def get(src):
         d = src["cold_start"]
-        out = _runs(d["runs"][process], "wall_s") if process else dict(value=d["ratios"][ratio], noise=0.0)
+        if process:
+            out = _runs(d["runs"][process], "wall_s")
+        else:
+            runs = d["runs"]
+            pairs = zip(runs["ltca"], runs["ltca --no-figures" if "figures /" in ratio else "bare imports"])
+            each = [a["wall_s"] / b["wall_s"] if "figures /" in ratio else a["wall_s"] - b["wall_s"] for a, b in pairs]
+            out = dict(value=d["ratios"][ratio], noise=(max(each) - min(each)) / abs(statistics.median(each)))
         return dict(out, clock="wall", file=d["file"], load=d["load"])
     return get
 
@@ -63,7 +72,9 @@ def _floors(start, part):
         d = src["floors"]
         r = next(r for r in d["rows"] if r["what"].startswith(start))
         value = {"measured": r["measured"], "peer": r.get("peer"), "ratio": r["measured"] / (r.get("peer") or 1)}
-        return dict(value=value[part], noise=0.0, clock="cpu", file=d["file"], load=d["load"])
+        again = re.search(r"re-measured .* at load ([\d.]+)-([\d.]+)", r["what"])  # a row re-measured later
+        load = [float(again[1]), float(again[2])] if again else d["load"]
+        return dict(value=value[part], noise=0.0, clock="cpu", file=d["file"], load=load)
     return get
 
 
@@ -128,7 +139,8 @@ def regression() -> str:
     head = (f"The figures of {base['date']} read from `{path}` at {commit[:7]} by `python bench/extract_baseline.py` "
             "(`bench/measurements/baseline/2026-12-20.json`), each next to the same figure in the newest "
             "measurements file now. Slower or faster: beyond the baseline's range (when it gave one) by more than "
-            "the noise measured in the run now (the relative spread of its repeats; 0 where it ran once). The loads "
+            "the noise measured in the run now (the relative spread of its repeats or pairs; 0 where it ran once or "
+            "its file records none). The loads "
             "differ: wall times at a load above 2 are up to several times their idle value; CPU times and ratios "
             "measured in one run are the figures to compare.\n\n")
     lines = ["| figure (its row on 2026-12-20) | 2026-12-20 (load) | now (load, file) | now / then | noise now | "
