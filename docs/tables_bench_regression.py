@@ -32,7 +32,9 @@ def _solver(kind, *keys, what=None):
     def get(src):
         d = src[kind]
         rows = [r for r in d["rows"] if r["key"] in keys]
-        if not rows or any(r["measured"] is None for r in rows):
+        if not rows:
+            return dict(missing=True, file=d["file"], load=d["load"])
+        if any(r["measured"] is None for r in rows):
             return dict(failed=True, file=d["file"], load=d["load"])
         value = max(r["measured"] / r["floor"] if what == "×" else r["measured"] for r in rows)
         return dict(value=value, noise=max(r["spread"] for r in rows), clock=rows[0].get("clock", "cpu"),
@@ -43,7 +45,9 @@ def _solver(kind, *keys, what=None):
 def _command(name, clock, peer=False):
     def get(src):
         d = src["commands"]
-        r = next(r for r in d["rows"] if r["name"] == name)
+        r = next((r for r in d["rows"] if r["name"] == name), None)
+        if r is None:
+            return dict(missing=True, file=d["file"], load=d["load"])
         out = _runs(r["runs"], clock)
         if peer:  # ours over the peer's (the coupled job over the uncoupled one)
             out = dict(value=out["value"] / _runs(r["peer"], clock)["value"], noise=out["noise"])
@@ -70,7 +74,9 @@ def _cold(process=None, ratio=None):
 def _floors(start, part):
     def get(src):
         d = src["floors"]
-        r = next(r for r in d["rows"] if r["what"].startswith(start))
+        r = next((r for r in d["rows"] if r["what"].startswith(start)), None)
+        if r is None:
+            return dict(missing=True, file=d["file"], load=d["load"])
         value = {"measured": r["measured"], "peer": r.get("peer"), "ratio": r["measured"] / (r.get("peer") or 1)}
         again = re.search(r"re-measured .* at load ([\d.]+)-([\d.]+)", r["what"])  # a row re-measured later
         load = [float(again[1]), float(again[2])] if again else d["load"]
@@ -112,6 +118,8 @@ NOW = {
 
 def verdict(base, now) -> str:
     """slower / faster beyond the noise of the run now, else within it."""
+    if now.get("missing"):
+        return "**not measured now**"
     if now.get("failed"):
         return "**failed now**"
     noise = 1.0 + now["noise"]
@@ -152,8 +160,8 @@ def regression() -> str:
         counts[v] = counts.get(v, 0) + 1
         then = _value(b["value"], b["unit"]) + (f" ({b['low']:g}–{b['high']:g})" if b["low"] != b["high"] else "")
         load = f"{now['load'][0]:g}–{now['load'][1]:g}"
-        if now.get("failed"):
-            lines.append(f"| {_figure(b)} | {then} {b['clock']} ({b['load']}) | failed ({load}, "
+        if now.get("failed") or now.get("missing"):
+            lines.append(f"| {_figure(b)} | {then} {b['clock']} ({b['load']}) | {v.strip('*')} ({load}, "
                          f"`{now['file']}`) | — | — | {v} |")
             continue
         lines.append(f"| {_figure(b)} | {then} {b['clock']} ({b['load']}) | "

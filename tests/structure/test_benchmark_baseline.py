@@ -59,3 +59,4 @@ def test_verdict_is_slower_only_beyond_the_range_and_the_noise():
     assert regression.verdict(base, dict(value=5.0, noise=0.1)) == "faster"
     assert regression.verdict(base, dict(value=5.5, noise=0.1)) == "within noise"
     assert regression.verdict(base, dict(failed=True)) == "**failed now**"
+    assert regression.verdict(base, dict(missing=True)) == "**not measured now**"
