@@ -169,3 +169,35 @@ def regression() -> str:
                      f"{now['value'] / b['value']:.2f} | {100 * now['noise']:.0f} % | {v} |")
     summary = ", ".join(f"{k.strip('*')} {n}" for k, n in sorted(counts.items()))
     return head + f"Of {len(base['figures'])} figures: {summary}.\n\n" + "\n".join(lines)
+
+
+def pair_verdict(ratios, noise) -> str:
+    """slower / faster when every pair says so and their median is beyond the baseline tree's own spread."""
+    mid = statistics.median(ratios)
+    if min(ratios) > 1 and mid > 1 + noise:
+        return "**slower**"
+    return "faster" if max(ratios) < 1 and mid < 1 / (1 + noise) else "within noise"
+
+
+@table("benchmarks-pairs")
+def pairs() -> str:
+    d = newest_measurements("pairs")
+    base, this = d["runs"]["baseline"], d["runs"]["this"]
+    head = (f"Measured {d['date']} by `python bench/bench_pairs.py` (`{d['file']}`): this tree ({d['commit']}) and the "
+            f"tree of 2026-12-20 ({d['baseline'][:7]}, the one the baseline above is read from) alternately in fresh "
+            f"processes, {d['rounds']} rounds; 1-minute load {d['load'][0]:g} before and {d['load'][1]:g} after, "
+            f"{d['machine']}. CPU time on one BLAS thread, the best of a few calls per process. A figure is slower "
+            "(faster) when every pair says so and the pairs' median ratio is beyond the baseline tree's own spread "
+            "over its rounds.\n\n")
+    lines = ["| figure | 2026-12-20 tree | this tree | this / that, median (range) | spread of that tree | verdict |",
+             "|---|---|---|---|---|---|"]
+    for key in this[0]:
+        b, t = [r[key]["value"] for r in base], [r[key]["value"] for r in this]
+        unit, ratios = this[0][key]["unit"], [y / x for x, y in zip(b, t)]
+        hb, ht = base[0][key].get("harmonics"), this[0][key].get("harmonics")
+        noise = _rel(b)
+        v = pair_verdict(ratios, noise) if hb == ht else f"not the same work (H = {hb} then, {ht} now)"
+        lines.append(f"| {key}{f' (H = {ht})' if ht else ''} | {statistics.median(b):.3g} {unit} | "
+                     f"{statistics.median(t):.3g} {unit} | {statistics.median(ratios):.2f} ({min(ratios):.2f}–"
+                     f"{max(ratios):.2f}) | {100 * noise:.0f} % | {v} |")
+    return head + "\n".join(lines)

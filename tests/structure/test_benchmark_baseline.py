@@ -60,3 +60,10 @@ def test_verdict_is_slower_only_beyond_the_range_and_the_noise():
     assert regression.verdict(base, dict(value=5.5, noise=0.1)) == "within noise"
     assert regression.verdict(base, dict(failed=True)) == "**failed now**"
     assert regression.verdict(base, dict(missing=True)) == "**not measured now**"
+
+
+def test_a_pair_is_slower_only_when_every_round_is_and_beyond_the_spread():
+    assert regression.pair_verdict([1.3, 1.4, 1.2], 0.1) == "**slower**"
+    assert regression.pair_verdict([1.3, 0.98, 1.4], 0.1) == "within noise"  # one round says otherwise
+    assert regression.pair_verdict([1.05, 1.06, 1.07], 0.1) == "within noise"  # inside the baseline's spread
+    assert regression.pair_verdict([0.7, 0.8, 0.75], 0.1) == "faster"
