@@ -12,6 +12,8 @@ import sys
 import time
 
 sys.path.insert(0, sys.argv[1] + "/src")
+from timing import best  # noqa: E402 (this script's folder, bench/)
+
 from helixdyn.case import load_case  # noqa: E402
 from helixdyn.dynamics.equations import DynamicSystem  # noqa: E402
 from helixdyn.dynamics.harmonic_balance import solve_harmonic_balance  # noqa: E402
@@ -27,12 +29,8 @@ except ImportError:  # a tree from before run_ltca moved to the pipeline
 
 
 def cpu(fn, repeat):
-    times, out = [], None
-    for _ in range(repeat):
-        t = time.process_time()
-        out = fn()
-        times.append(time.process_time() - t)
-    return min(times), out
+    """(shortest CPU time of `repeat` calls [s], the last result)."""
+    return best(fn, repeat, clock=time.process_time)
 
 
 def main():
