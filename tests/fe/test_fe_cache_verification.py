@@ -9,15 +9,18 @@ pytest.importorskip("skfem")
 from helixdyn.cache_entry import DamagedEntry  # noqa: E402
 from helixdyn.contact.fe import cache  # noqa: E402
 from helixdyn.contact.fe.mesh import resolution_named  # noqa: E402
-from helixdyn.contact.fe.tables import build_flank_tables, table_key  # noqa: E402
+from helixdyn.contact.fe.tables import table_key  # noqa: E402
 from helixdyn.gear.geometry import Gear, GearPair  # noqa: E402
 
 
 @pytest.fixture(scope="module")
 def built():
+    """yuan2018's pinion on the coarse mesh, from the suite's cache (built once per session, shared with the FE
+    LTCA tests): the damage below is done to copies in each test's own folder."""
     import math
-    pair = GearPair(Gear(23, "right"), Gear(57, "left"), 4e-3, math.radians(20), math.radians(15), 0.04)
-    return pair, build_flank_tables(pair, pair.pinion, "coarse", progress=False)
+    pair = GearPair(Gear(20, "right", bore_diameter=0.07), Gear(20, "left", bore_diameter=0.07), 0.010,
+                    math.radians(20), math.radians(25), 0.060)
+    return pair, cache.load_or_build(pair, pair.pinion, "coarse", progress=False)
 
 
 def _rewrite(path, change):

@@ -11,7 +11,7 @@ from helixdyn.contact.fe import cache
 from helixdyn.contact.fe.compliance import FEFlankCompliance, fe_flank_compliance
 from helixdyn.contact.fe.flank import flank_normal, flank_point
 from helixdyn.contact.fe.mesh import resolution_named
-from helixdyn.contact.fe.tables import build_flank_tables, table_key
+from helixdyn.contact.fe.tables import table_key
 from helixdyn.gear.geometry import Gear, GearPair
 
 
@@ -27,7 +27,9 @@ def pair():
 
 @pytest.fixture(scope="module")
 def tables(pair):
-    return build_flank_tables(pair, pair.pinion, "coarse", progress=False)
+    """The pinion's coarse tables from the suite's cache: yuan2018's pinion (the same key), built once per session
+    and shared with the FE LTCA tests (the first test of a session to ask builds them)."""
+    return cache.load_or_build(pair, pair.pinion, "coarse", progress=False)
 
 
 def test_tables_are_reciprocal_without_symmetrisation(tables):
