@@ -76,7 +76,7 @@ def solve_contact(flexibility, separation, local, total_load: float, initial=Non
     scale = n / float(lam.trace())  # stiffness scale for the active-set test
     force = _starting_loads(lam, eps, total_load, initial)
     groups = _groups(blocks, n) if blocks is not None and n >= BLOCK_THRESHOLD else None
-    if groups is not None and len(groups) == 1:
+    if groups is not None and (len(groups) == 1 or not _decoupled(lam, groups, blocks)):
         groups = None
     xi = 0.0
     active = force > 0
@@ -281,6 +281,14 @@ def _converged(change, tolerance, it, same, newton, newton_before, last_change, 
 
 def _not_positive_definite(info):
     return ConvergenceError(f"flexibility matrix not positive definite on the active set (LAPACK info {info})")
+
+
+def _decoupled(lam, groups, blocks) -> bool:
+    """Whether λ is exactly zero between points of different ``groups`` (block diagonal by them)."""
+    if np.all(np.diff(blocks) >= 0):  # sorted labels, contiguous groups: the strip right of each diagonal block
+        return not any(lam[g[0]:g[-1] + 1, g[-1] + 1:].any() for g in groups)  # (λ symmetric)
+    labels = np.asarray(blocks)
+    return not lam[labels[:, None] != labels[None, :]].any()
 
 
 def _groups(blocks, n):
