@@ -26,6 +26,7 @@ from .solver import (
     ContactSolution,
     check_complementarity,
     compiled_kernel,
+    factor_and_solve,
     rigid_guess,
     row_stiffness,
     solve_contact,
@@ -407,9 +408,9 @@ def mesh_quantities(pm: PositionModel, load, approach, force):
     """
     load = np.atleast_2d(load)
     k_m = np.empty(load.shape[0])
-    for t, f in enumerate(load):  # one small dense solve per mesh force: the loaded set differs
-        on = np.flatnonzero(f > 0)
-        secant = 0.0 if pm.local is None else np.diag(pm.local.approach(f)[on] / f[on])  # None: no local law
-        k_m[t] = np.linalg.solve(pm.flexibility[np.ix_(on, on)] + secant, np.ones(on.size)).sum()  # compiled:
-        # compiled_solver._set_stiffness, the same to round-off (tests/unit/test_compiled_solver.py)
+    for t, f in enumerate(load):  # one small Cholesky solve per mesh force: the loaded set differs (λ_A + diag(u/F)
+        on = (f > 0).nonzero()[0]  # is positive definite, λ being so); a run of points is sliced, not gathered
+        secant = 0.0 if pm.local is None else pm.local.approach(f)[on] / f[on]  # None: no local law
+        _, x = factor_and_solve(pm.flexibility, secant, on, int(on[0]), int(on[-1]) + 1, np.ones((on.size, 1)))
+        k_m[t] = x.sum()  # compiled: compiled_solver._set_stiffness, the same to round-off (test_compiled_solver)
     return k_m, np.asarray(approach, float) - np.asarray(force, float) / k_m

@@ -172,8 +172,9 @@ def _linear_rhs(d, force, u, eps, part, m):
     return rhs
 
 
-def _factor_and_solve(lam, d, a, lo, hi, rhs):
-    """Cholesky factor of λ + D on the points ``a`` (``lo:hi`` when contiguous) and the solution for ``rhs``."""
+def factor_and_solve(lam, d, a, lo, hi, rhs):
+    """Cholesky factor of λ + D on the points ``a`` (``lo:hi`` when contiguous; D a vector or a scalar) and the
+    solution for ``rhs`` (m × k, Fortran-ordered; overwritten)."""
     m = a.size
     k = lam[lo:hi, lo:hi].copy() if hi - lo == m else lam.take(a, 0).take(a, 1)
     k.ravel()[::m + 1] += d
@@ -198,7 +199,7 @@ def _solve_active(lam, eps, force, u, du, new_active, total_load, whole, may_reu
         d_used = du[part]
     rhs = _linear_rhs(d_used, force, u, eps, part, m)
     if refactor:
-        chol, z = _factor_and_solve(lam, d_used, a, lo, hi, rhs)
+        chol, z = factor_and_solve(lam, d_used, a, lo, hi, rhs)
     else:
         z, info = dpotrs(chol, rhs, lower=1, overwrite_b=1)
     s0, s1 = _add(z, axis=0)
@@ -227,7 +228,7 @@ def _solve_active_blocks(lam, eps, force, u, du, new_active, total_load, groups,
         d_g = du[part] if renew else old[2]
         rhs = _linear_rhs(d_g, force, u, eps, part, m)
         if renew:
-            chol_g, z = _factor_and_solve(lam, d_g, ag, lo, hi, rhs)
+            chol_g, z = factor_and_solve(lam, d_g, ag, lo, hi, rhs)
             factors[g] = (ag, chol_g, d_g)
         else:
             refactor = False
