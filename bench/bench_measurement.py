@@ -26,7 +26,7 @@ sys.path.insert(0, str(ROOT / "src"))
 
 from helixdyn.case import load_case  # noqa: E402
 from helixdyn.contact.grid import contact_grid, positions  # noqa: E402
-from helixdyn.contact.ltca import cycle_mesh_periods  # noqa: E402
+from helixdyn.contact.model import cycle_mesh_periods  # noqa: E402
 from helixdyn.gear.deviations import separation  # noqa: E402
 from helixdyn.pipeline import run_ltca  # noqa: E402
 

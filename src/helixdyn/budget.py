@@ -173,7 +173,7 @@ def contact_cost(positions: int, torques: int, points: int, workers: int = 1) ->
 
 def ltca_cost(pair, errors, torques, model) -> Estimate:
     """The cost of ``run_ltca(pair, errors, torques, model)`` (and of writing its ltca.nc)."""
-    from .contact.ltca import cycle_mesh_periods
+    from .contact.model import cycle_mesh_periods
 
     periods = cycle_mesh_periods(pair, errors, model.cycle)
     positions = model.positions_per_mesh * periods
@@ -327,7 +327,7 @@ def design_cost(problem, workers: int = 1) -> Estimate:
     """The cost of ``run_design(problem)``: the contact grid built once, every candidate's contact solves
     (positions x torques x (1 + draws)), in robust mode the same search on the nominal flanks and both optima on
     fresh draws, and the report (the Harris map of a few candidates, the sensitivities)."""
-    from .contact.ltca import cycle_mesh_periods
+    from .contact.model import cycle_mesh_periods
     from .design.comparison import VALIDATION_FACTOR
     from .design.report_data import MAP_POINTS
     from .design.search import budget

@@ -8,7 +8,7 @@ import pytest
 from deflection_cases import OVERHUNG, coupled_case, coupled_case_text
 
 from helixdyn import cli
-from helixdyn.contact.ltca import cycle_mesh_periods
+from helixdyn.contact.model import cycle_mesh_periods
 from helixdyn.deflection.coupled_ltca import system_model
 from helixdyn.deflection.mesh_motion import SystemResponse
 from helixdyn.deflection.outputs import case_face_misalignment

@@ -13,12 +13,11 @@ import numpy as np
 import pytest
 
 from helixdyn.case import load_case, parse_case
-from helixdyn.contact import ltca
 from helixdyn.contact import positions as position_problems
 from helixdyn.contact.compliance import make_compliance, pair_flexibility
 from helixdyn.contact.grid import contact_grid, positions
 from helixdyn.contact.ltca import estimate_ltca
-from helixdyn.contact.model import LtcaModel, parse_cycle
+from helixdyn.contact.model import LtcaModel, cycle_mesh_periods, parse_cycle
 from helixdyn.contact.positions import PositionBuilder
 from helixdyn.errors import InputError
 from helixdyn.gear.deviations import separation
@@ -154,7 +153,7 @@ def test_bad_cycle_is_rejected_naming_the_field(value):
 
 
 def test_cycle_number_sets_the_span(hunting):
-    assert ltca.cycle_mesh_periods(hunting.pair, hunting.errors("iso6"), "auto") == 23 * 57
+    assert cycle_mesh_periods(hunting.pair, hunting.errors("iso6"), "auto") == 23 * 57
     ds = run_ltca(hunting, torques=(500,), cycle=3)
     assert ds.sizes["pinion_angle"] == 3 * 16 and ds.attrs["mesh_periods"] == 3
 

@@ -8,8 +8,7 @@ import pytest
 from scipy.interpolate import RegularGridInterpolator
 
 from helixdyn.contact.grid import contact_grid, positions
-from helixdyn.contact.ltca import cycle_mesh_periods
-from helixdyn.contact.model import LtcaModel
+from helixdyn.contact.model import LtcaModel, cycle_mesh_periods
 from helixdyn.gear.deviations import (
     ErrorSet,
     GearErrors,

@@ -70,7 +70,7 @@ def excitation_cycle(case, torques=None, errors=None, ltca=None, **settings) -> 
     if ltca is not None:
         periods = int(ltca.attrs.get("mesh_periods", 1))
         return periods, int(ltca.sizes.get("pinion_angle", periods * int(ltca.attrs.get("positions_per_mesh", 1))))
-    from ..contact.ltca import cycle_mesh_periods
+    from ..contact.model import cycle_mesh_periods
     pair, es, _, model = case.ltca_inputs(torques=torques, errors=errors, **settings)
     periods = cycle_mesh_periods(pair, es, model.cycle)
     return periods, periods * model.positions_per_mesh

@@ -149,7 +149,7 @@ def _run(args, figures) -> int:
 def file_note(pair, errors, torques, model, fields: str) -> str:
     """'ltca.nc: ~12 MB (...)': the file's expected size (`helixdyn.ltca_file.file_bytes`), with the estimate."""
     from ..contact.grid import contact_grid, positions
-    from ..contact.ltca import cycle_mesh_periods
+    from ..contact.model import cycle_mesh_periods
     from ..ltca_file import file_bytes, format_bytes
     periods = cycle_mesh_periods(pair, errors, model.cycle)
     lines = contact_grid(pair, positions(pair, model.positions_per_mesh, 1)[:1], model.points_per_line).shape[1]

@@ -18,35 +18,15 @@ import numpy as np
 
 from ..cache_entry import object_digest
 from ..errors import InputError, positive_values
-from ..gear.deviations import ErrorSet, separation, tooth_pattern_period
+from ..gear.deviations import ErrorSet, separation
 from ..gear.geometry import GearPair
 from ..threads import single_blas_thread
 from .compliance import make_compliance
 from .grid import contact_grid, positions
-from .model import LtcaModel, parse_cycle
+from .model import LtcaModel, cycle_mesh_periods
 from .positions import WARM_CHAIN, PositionBuilder, ltca_workers, solve_positions
 
 NORMAL = "contact normal (flank normal in the plane of action, inclined by the base helix angle)"
-
-
-def cycle_mesh_periods(pair: GearPair, errors: ErrorSet, cycle="auto") -> int:
-    """Number of mesh periods to analyse: 1 (mesh), lcm(z1, z2) (hunting), N (a number), or the error pattern's
-    period (auto)."""
-    cycle = parse_cycle(cycle)
-    if not isinstance(cycle, str):
-        return cycle
-    if cycle == "mesh":
-        return 1
-    if cycle == "hunting":
-        return pair.hunting_mesh_periods
-    z1, z2 = pair.pinion.teeth, pair.wheel.teeth
-    p1 = tooth_pattern_period(pair, errors.pinion, z1)
-    p2 = tooth_pattern_period(pair, errors.wheel, z2)
-    if errors.pinion.runout is not None:
-        p1 = z1
-    if errors.wheel.runout is not None:
-        p2 = z2
-    return math.lcm(p1, p2)
 
 
 def model_compliance(pair: GearPair, model: LtcaModel, grid):

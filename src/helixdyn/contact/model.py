@@ -14,6 +14,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import InputError, choose
+from ..gear.deviations import ErrorSet, tooth_pattern_period
+from ..gear.geometry import GearPair
 from .local import LAWS
 
 #: global compliance models (`contact.compliance.make_compliance`)
@@ -21,7 +23,7 @@ COMPLIANCE_MODELS = ("analytic", "fe")
 #: gear bodies: elastic (the body's local part in λ, the rim's rigid motion in the system model's gear-body
 #: element) or rigid (teeth and their near field on a rigid body, rigid gear blanks in the system model)
 GEAR_BODIES = ("elastic", "rigid")
-#: spans of positions (`contact.ltca.cycle_mesh_periods`)
+#: spans of positions (`cycle_mesh_periods`)
 CYCLES = ("auto", "mesh", "hunting")
 
 
@@ -59,6 +61,26 @@ def parse_cycle(value, field: str = "cycle"):
     if isinstance(number, bool) or not isinstance(number, (int, np.integer)) or number < 1:
         raise InputError(field, f"must be auto, mesh, hunting or a number of mesh periods >= 1, got {value!r}")
     return int(number)
+
+
+def cycle_mesh_periods(pair: GearPair, errors: ErrorSet, cycle="auto") -> int:
+    """Number of mesh periods to analyse: 1 (mesh), lcm(z1, z2) (hunting), N (a number), or the error pattern's
+    period (auto)."""
+    cycle = parse_cycle(cycle)
+    if not isinstance(cycle, str):
+        return cycle
+    if cycle == "mesh":
+        return 1
+    if cycle == "hunting":
+        return pair.hunting_mesh_periods
+    z1, z2 = pair.pinion.teeth, pair.wheel.teeth
+    p1 = tooth_pattern_period(pair, errors.pinion, z1)
+    p2 = tooth_pattern_period(pair, errors.wheel, z2)
+    if errors.pinion.runout is not None:
+        p1 = z1
+    if errors.wheel.runout is not None:
+        p2 = z2
+    return math.lcm(p1, p2)
 
 
 #: FE mesh resolutions (`contact.fe.mesh.RESOLUTIONS`)

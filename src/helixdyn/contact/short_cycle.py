@@ -21,7 +21,8 @@ def short_cycle_check(pair, errors, torques, model) -> dict | None:
     minus 1) — or None when the model's cycle covers the errors' period."""
     from ..gear.deviations import separation
     from .grid import contact_grid, positions
-    from .ltca import cycle_mesh_periods, mesh_force, model_compliance
+    from .ltca import mesh_force, model_compliance
+    from .model import cycle_mesh_periods
     from .positions import PositionBuilder, solve_positions
 
     periods = cycle_mesh_periods(pair, errors, model.cycle)

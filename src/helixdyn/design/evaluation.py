@@ -13,7 +13,7 @@ import math
 
 import numpy as np
 
-from ..contact.ltca import cycle_mesh_periods
+from ..contact.model import cycle_mesh_periods
 from ..errors import ConvergenceError
 from ..tolerance.grid import StudyGrid
 from ..tolerance.sampling import on_design, sample_error_sets

@@ -30,7 +30,8 @@ from dataclasses import replace
 
 import numpy as np
 
-from ..contact.ltca import cycle_mesh_periods, ltca_inputs
+from ..contact.ltca import ltca_inputs
+from ..contact.model import cycle_mesh_periods
 from ..errors import InputError
 from ..gear.deviations import ErrorSet
 from ..gear.geometry import GearPair
