@@ -48,3 +48,27 @@ def test_a_failed_figure_in_either_process_is_raised(tmp_path, ltca):
                            "no_such_variable" if i else "lste")
         with pytest.raises(Exception, match="no_such_variable"):
             figures.wait()
+
+
+@pytest.mark.parametrize("flags, field", [
+    (["--out", "{file}"], "--out"),  # a file where the results folder should be
+    (["--torque", "-5"], "--torque"),
+    (["--cycle", "0"], "--cycle"),
+    (["--errors", "no_such_set"], "errors"),
+    (["--max-time", "1ms"], "--max-time"),  # the budget, checked from the run's span without the LTCA solver
+])
+def test_a_refused_ltca_starts_no_figure_worker(tmp_path, monkeypatch, capsys, flags, field):
+    """Every input `helixdyn ltca` refuses is refused before the figure worker forks (a refused run waited for
+    the worker's matplotlib import: 2.5 s against 1.8 s without figures), with the one-line error and exit 2."""
+    from helixdyn import cli
+    from helixdyn.commands import render
+
+    started = []
+    monkeypatch.setattr(render.FigureJobs, "__init__", lambda self, *a, **k: started.append(1) or None)
+    blocker = tmp_path / "a file"
+    blocker.write_text("not a folder")
+    argv = ["ltca", *(f.format(file=blocker) for f in flags)] + ([] if "--out" in flags else ["--out", str(tmp_path)])
+    assert cli.main(argv) == 2
+    assert field in capsys.readouterr().err
+    assert started == []
+    assert [p.name for p in tmp_path.iterdir()] == ["a file"]  # nothing written either

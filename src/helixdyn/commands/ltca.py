@@ -70,19 +70,31 @@ def run_name(errors: str, model, coupled: bool = False) -> str:
 
 def run(args) -> int:
     """Run ``helixdyn ltca`` with parsed arguments; returns the exit code."""
+    from ..budget import ltca_cost
     from .render import FigureJobs
 
-    # workers start now, before the heavy imports (none for an estimate only)
-    with FigureJobs(enabled=not (args.no_figures or args.estimate)) as figures:
-        return _run(args, figures)
+    case, pair, errors, torques, model = _inputs(args)  # every input error, before any process starts
+    coupled = case.ltca.system_deflection
+    folder = out_dir(args, case, run_name(errors.name, model, coupled))
+    with run_output(folder, args, {"command": "ltca", "case": case.name, "case_source": case.source,
+                                   "errors": errors.name, "torques_Nm": list(torques), "fields": args.fields,
+                                   "model": model.attrs(), "system_deflection": coupled,
+                                   **measured_gears(case, errors)},
+                    estimate=ltca_cost(pair, errors, torques, model),
+                    note=file_note(pair, errors, torques, model, args.fields)) as out:
+        # the folder is claimed and the budget checked (--estimate has stopped above): the figure worker forks
+        # now, before the LTCA's heavy imports, which it overlaps
+        with FigureJobs(enabled=not args.no_figures) as figures:
+            _run(args, out, figures, case, pair, errors, torques, model)
+    print(f"results written to {folder}/ (ltca.nc, summary.csv{'' if args.no_figures else ', figures'})")
+    return 0
 
 
-def _run(args, figures) -> int:
+def _inputs(args):
+    """(case, pair, errors, torques, model) of the command line; an `InputError` naming the option for a bad one
+    (light imports only: no LTCA solver, no scipy)."""
     from ..case import load_case
-    from ..contact.ltca import describe_estimate, estimate_ltca, summarize
     from ..errors import renamed
-    from ..pipeline import run_ltca
-    from .progress import progress_bar
 
     case = load_case(args.case)
     overrides = _model_overrides(args)
@@ -91,59 +103,58 @@ def _run(args, figures) -> int:
     if args.system_deflection is not None:
         with renamed({"system_deflection": "--system-deflection"}):
             case = case.with_settings(system_deflection=args.system_deflection)
-    coupled = case.ltca.system_deflection
     with renamed({"positions_per_mesh": "--positions", "points_per_line": "--points", "cycle": "--cycle"}):
         pair, errors, torques, model = case.ltca_inputs(torques=torques, errors=errors, **overrides)
-    folder = out_dir(args, case, run_name(errors.name, model, coupled))
-    from ..budget import ltca_cost
-    with run_output(folder, args, {"command": "ltca", "case": case.name, "case_source": case.source,
-                                   "errors": errors.name, "torques_Nm": list(torques), "fields": args.fields,
-                                   "model": model.attrs(), "system_deflection": coupled,
-                                   **measured_gears(case, errors)},
-                    estimate=ltca_cost(pair, errors, torques, model),
-                    note=file_note(pair, errors, torques, model, args.fields)) as out:
-        from ..gear.load import load_warnings
-        for message in load_warnings(pair, torques):
-            print(f"helixdyn ltca: warning: {message}", file=sys.stderr)
-        if model.compliance == "fe":
-            _fe_tables(pair, model.fe_resolution, model.gear_body == "elastic")
-        if not coupled:
-            from ..contact.short_cycle import describe_check, short_cycle_check
-            check = short_cycle_check(pair, errors, torques, model)
-            if check is not None:
-                print(f"helixdyn ltca: warning: {describe_check(check, torques)}", file=sys.stderr, flush=True)
-                out.manifest["short_cycle_mean_stiffness_change"] = [float(c) for c in check["change"]]
-        # the cost first (a long hunting cycle must not start silently), also when stdout is not a terminal
-        estimate = estimate_ltca(case, torques=torques, errors=errors, model=model)
-        if coupled:  # about two to three LTCA solves per torque (docs/deflection.md, Cost)
-            estimate["seconds"] *= COUPLED_COST
-        print(describe_estimate(estimate) + ("; coupled to the system's deflection" if coupled else ""), flush=True)
-        with progress_bar("ltca", unit="position") as bar:
-            ds = run_ltca(case, torques=torques, errors=errors, model=model, progress=bar)
-        rows = summarize(ds)
-        periods = ds.attrs["mesh_periods"]
-        print(f"helixdyn ltca — case {case.name}, errors {errors.name}, compliance {ds.attrs['compliance']}, "
-              f"{ds.pinion_angle.size} positions ({periods} mesh period{'' if periods == 1 else 's'}) x "
-              f"{ds.torque.size} torque{'' if ds.torque.size == 1 else 's'}, "
-              f"solved in {ds.attrs['solve_seconds']:.2f} s")
-        print("mesh quantities along the contact normal (k_m transverse = k_m cos^2(beta_b))")
-        print_table(rows, formats={"torque [N m]": format_torque, "iterations": lambda v: f"{int(v)}"})
-        out.manifest["mesh_periods"] = periods
-        out.manifest["positions"] = int(ds.pinion_angle.size)
-        if coupled:
-            out.manifest["coupling"] = coupling_manifest(ds)
-            print(f"coupled to the system's deflection: {', '.join(str(int(i)) for i in ds.coupling_iterations)} "
-                  f"LTCA iterations per torque (tolerance {ds.attrs['coupling_tolerance_m'] * 1e6:g} um); "
-                  f"ISO 6336-1 method C: {ds.attrs['iso_method_c']}")
-        _submit_figures(figures, out, ds, coupled)
-        figures.start()  # drawn while the dataset is written
-        from ..ltca_file import compact_encoding, select_fields
-        stored = select_fields(ds, args.fields)
-        out.write_dataset(stored, "ltca.nc", compact_encoding(stored))
-        out.write_text("summary.csv", csv_text(rows))
-        figures.wait()
-    print(f"results written to {folder}/ (ltca.nc, summary.csv{'' if args.no_figures else ', figures'})")
-    return 0
+    return case, pair, errors, torques, model
+
+
+def _run(args, out, figures, case, pair, errors, torques, model) -> None:
+    """The LTCA and its files, in the claimed output folder `out`: figures go to the worker of `figures`."""
+    from ..contact.ltca import describe_estimate, estimate_ltca, summarize
+    from ..gear.load import load_warnings
+    from ..pipeline import run_ltca
+    from .progress import progress_bar
+
+    coupled = case.ltca.system_deflection
+    for message in load_warnings(pair, torques):
+        print(f"helixdyn ltca: warning: {message}", file=sys.stderr)
+    if model.compliance == "fe":
+        _fe_tables(pair, model.fe_resolution, model.gear_body == "elastic")
+    if not coupled:
+        from ..contact.short_cycle import describe_check, short_cycle_check
+        check = short_cycle_check(pair, errors, torques, model)
+        if check is not None:
+            print(f"helixdyn ltca: warning: {describe_check(check, torques)}", file=sys.stderr, flush=True)
+            out.manifest["short_cycle_mean_stiffness_change"] = [float(c) for c in check["change"]]
+    # the cost first (a long hunting cycle must not start silently), also when stdout is not a terminal
+    estimate = estimate_ltca(case, torques=torques, errors=errors, model=model)
+    if coupled:  # about two to three LTCA solves per torque (docs/deflection.md, Cost)
+        estimate["seconds"] *= COUPLED_COST
+    print(describe_estimate(estimate) + ("; coupled to the system's deflection" if coupled else ""), flush=True)
+    with progress_bar("ltca", unit="position") as bar:
+        ds = run_ltca(case, torques=torques, errors=errors, model=model, progress=bar)
+    rows = summarize(ds)
+    periods = ds.attrs["mesh_periods"]
+    print(f"helixdyn ltca — case {case.name}, errors {errors.name}, compliance {ds.attrs['compliance']}, "
+          f"{ds.pinion_angle.size} positions ({periods} mesh period{'' if periods == 1 else 's'}) x "
+          f"{ds.torque.size} torque{'' if ds.torque.size == 1 else 's'}, "
+          f"solved in {ds.attrs['solve_seconds']:.2f} s")
+    print("mesh quantities along the contact normal (k_m transverse = k_m cos^2(beta_b))")
+    print_table(rows, formats={"torque [N m]": format_torque, "iterations": lambda v: f"{int(v)}"})
+    out.manifest["mesh_periods"] = periods
+    out.manifest["positions"] = int(ds.pinion_angle.size)
+    if coupled:
+        out.manifest["coupling"] = coupling_manifest(ds)
+        print(f"coupled to the system's deflection: {', '.join(str(int(i)) for i in ds.coupling_iterations)} "
+              f"LTCA iterations per torque (tolerance {ds.attrs['coupling_tolerance_m'] * 1e6:g} um); "
+              f"ISO 6336-1 method C: {ds.attrs['iso_method_c']}")
+    _submit_figures(figures, out, ds, coupled)
+    figures.start()  # drawn while the dataset is written
+    from ..ltca_file import compact_encoding, select_fields
+    stored = select_fields(ds, args.fields)
+    out.write_dataset(stored, "ltca.nc", compact_encoding(stored))
+    out.write_text("summary.csv", csv_text(rows))
+    figures.wait()
 
 
 def file_note(pair, errors, torques, model, fields: str) -> str:
