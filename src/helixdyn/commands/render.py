@@ -14,6 +14,7 @@ macOS' default) or on one core the figures are drawn in the main process, one af
 """
 from __future__ import annotations
 
+import gc
 import multiprocessing
 import os
 import signal
@@ -42,28 +43,9 @@ def _warm() -> None:
 
     from ..figures import ltca, system  # noqa: F401
 
-    _first_drawing()
-    import gc
+    # no warm-up drawing: a first figure costs what the next ones do (matplotlib 3.11, measured on the ltca
+    # figures), and a small one drawn here only cost 0.1 s of CPU and delayed the worker's readiness as much
     gc.freeze()  # what is imported stays: the collector no longer walks it on each drawing (nor the forked copy)
-
-
-def _first_drawing() -> None:
-    """Draw and encode one small figure with text, as the worker's last warm-up step: matplotlib loads its fonts,
-    builds its text and tick machinery and the PNG writer on the first figure (about 0.4 s of CPU), which then
-    overlaps the computation instead of delaying the first real figure."""
-    import io
-
-    import matplotlib.pyplot as plt
-
-    from ..figures.style import style
-    with style():
-        fig, ax = plt.subplots(figsize=(2.0, 1.5))
-        ax.plot([0.0, 1.0], [0.0, 1.0], label="k_m")
-        ax.set_xlabel("pinion angle [deg]")
-        ax.set_title("µm N·m")
-        ax.legend()
-        fig.savefig(io.BytesIO(), format="png", dpi=30, pil_kwargs={"compress_level": PNG_COMPRESSION})
-        plt.close(fig)
 
 
 def _render(plot: str, args: tuple, kwargs: dict, path, dpi: int):
