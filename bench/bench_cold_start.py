@@ -10,8 +10,10 @@ the largest top-level imports and whether dask, distributed and matplotlib were 
 job with figures through `cold_start_timeline.py`: the timeline of its processes (main, figure worker, the worker's
 forked copy) — when the worker forks and is warm, the LTCA, the write of ltca.nc and each figure, with each
 process's CPU time — and from it how much of the figures' work comes after the LTCA.
-``--baseline TREE`` adds the same two ltca runs of another source tree (``TREE/src`` first on the import path,
-e.g. an exported older commit), interleaved with the others, and their paired ratios. The figures are written to
+Also timed: a refused run (``--out`` a file) with and without figures, which should cost the same (every input
+is checked before the figure worker forks). ``--baseline TREE`` adds the same ltca runs with figures and without
+and the refused one of another source tree (``TREE/src`` first on the import path, e.g. an exported older
+commit), interleaved with the others, and their paired ratios. The figures are written to
 bench/measurements/cold_start/<date>.json, from which docs/benchmarks.md's table ``benchmarks-cold-start`` is
 rendered.
 """
@@ -31,15 +33,20 @@ import tempfile
 import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
+#: a file given as ``--out``: the refused run (every input is checked before the figure worker forks)
+REFUSED = "a-file-not-a-folder"
 PROBE = ("import sys; from helixdyn.cli import main; code = main(sys.argv[1:]); "
          "print(*(m in sys.modules for m in ('dask', 'distributed', 'matplotlib')), file=sys.stderr)")
 
 
 def _timed(cmd, env=None):
+    """(wall, CPU) of one process; a refused run (its argv ends in the file `REFUSED`) must exit with 2."""
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
-    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env)
+    code = subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env).returncode
     wall = time.perf_counter() - t0
+    if code != (2 if os.path.basename(cmd[-1]) == REFUSED else 0):
+        raise SystemExit(f"{' '.join(cmd)} exited with {code}")
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     return wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
 
@@ -95,10 +102,16 @@ def _commands(a, tmp):
     cmds = {"bare imports": ([sys.executable, "-c", "import numpy, scipy, xarray"], None),
             "ltca --no-figures": ([*job, "--no-figures", "--out", os.path.join(tmp, "a"), "--force"], None),
             "ltca": ([*job, "--out", os.path.join(tmp, "b"), "--force"], None)}
+    blocker = os.path.join(tmp, REFUSED)
+    with open(blocker, "w", encoding="utf-8") as f:
+        f.write("not a folder\n")
+    cmds["refused ltca --no-figures"] = ([*job, "--no-figures", "--out", blocker], None)
+    cmds["refused ltca"] = ([*job, "--out", blocker], None)
     if a.baseline:
         env = {**os.environ, "PYTHONPATH": os.path.join(os.path.abspath(a.baseline), "src")}
         cmds["baseline ltca --no-figures"] = ([*job, "--no-figures", "--out", os.path.join(tmp, "c"), "--force"], env)
         cmds["baseline ltca"] = ([*job, "--out", os.path.join(tmp, "d"), "--force"], env)
+        cmds["baseline refused ltca"] = ([*job, "--out", blocker], env)
     return cmds
 
 
@@ -127,13 +140,15 @@ def main() -> None:
         return statistics.median(how(x[i], y[i]) for x, y in zip(runs[a_name], runs[b_name]))
     ratios = {"figures / no figures (wall)": paired("ltca", "ltca --no-figures"),
               "ltca - bare imports (wall) [s]": paired("ltca", "bare imports", how=lambda x, y: x - y),
-              "ltca - bare imports (CPU) [s]": paired("ltca", "bare imports", 1, lambda x, y: x - y)}
+              "ltca - bare imports (CPU) [s]": paired("ltca", "bare imports", 1, lambda x, y: x - y),
+              "refused run: figures / no figures (wall)": paired("refused ltca", "refused ltca --no-figures")}
     if a.baseline:
         ratios["baseline: figures / no figures (wall)"] = paired("baseline ltca", "baseline ltca --no-figures")
         ratios["baseline: ltca - bare imports (wall) [s]"] = paired("baseline ltca", "bare imports",
                                                                     how=lambda x, y: x - y)
         ratios["ltca / baseline ltca (wall)"] = paired("ltca", "baseline ltca")
         ratios["ltca / baseline ltca (CPU)"] = paired("ltca", "baseline ltca", 1)
+        ratios["refused ltca / baseline (wall)"] = paired("refused ltca", "baseline refused ltca")
     for k, v in ratios.items():
         print(f"{k}: {v:.2f}  (median of pairs)")
     print("targets: figures / no figures <= 1.3, ltca - bare imports <= 1.5 s")
