@@ -123,6 +123,7 @@ class DynamicSystem:
     mesh_period: float | None = None  # [rad] pinion angle of one mesh period (2π/z1), for step counts
     description: dict = field(default_factory=dict)
     low_rank_damping: tuple | None = None  # (C_sparse, U (n_free, r), c (r,)): C = C_sparse + U diag(c) Uᵀ
+    _derived: dict = field(default_factory=dict, init=False, repr=False, compare=False)  # `derived`'s values
 
     def __post_init__(self):
         n = self.M.shape[0]
@@ -138,6 +139,9 @@ class DynamicSystem:
             self.mesh_period = self.mesh.period
         if not self.speed > 0:
             raise InputError("speed", f"pinion speed must be > 0 rad/s, got {self.speed!r}")
+
+    def __getstate__(self):  # a copy or a pickle (a Dask worker) starts with an empty cache (SuperLU does not pickle)
+        return dict(self.__dict__, _derived={})
 
     # ---- derived quantities -------------------------------------------------------------------------------
     @property
@@ -165,23 +169,40 @@ class DynamicSystem:
         """k̄ [N/m]: mean mesh stiffness of the excitation (flank-normal direction)."""
         return self.mesh.mean_stiffness
 
+    def derived(self, key, build):
+        """``build(self)``, computed once per system and kept on it under ``key`` (any hashable): the system's
+        explicit cache of what its fields determine (K̄, a factorisation, the excitation's samples). A value is
+        rebuilt when a field it may depend on has been given another object since, so a shallow copy
+        (`copy.copy`, which shares this cache) or a field replaced by assignment never reads a value of other
+        matrices; `dataclasses.replace`, `with_speed` and `with_mesh` start with an empty cache. Keep the
+        values read-only: every caller shares them."""
+        sources = tuple(getattr(self, f) for f in _SOURCES)
+        hit = self._derived.get(key)
+        if hit is not None and len(hit[0]) == len(sources) and all(a is b for a, b in zip(hit[0], sources)):
+            return hit[1]
+        value = build(self)
+        self._derived[key] = (sources, value)
+        return value
+
     @property
     def K_mean(self) -> sp.csr_matrix:
-        """K̄ = K_s + k̄ V Vᵀ."""
-        return (self.K_structure + self.mean_stiffness * self._VVt).tocsr()
+        """K̄ = K_s + k̄ V Vᵀ (built once per system, read-only: copy it to change it)."""
+        return self.derived("K_mean", lambda s: _read_only((s.K_structure + s.mean_stiffness * s._VVt).tocsr()))
 
     @property
     def C_total(self) -> sp.csr_matrix:
-        """C + c_m V Vᵀ (everything multiplying q')."""
-        return (self.C + self.mesh_damping * self._VVt).tocsr()
+        """C + c_m V Vᵀ, everything multiplying q' (built once per system, read-only: copy it to change it)."""
+        return self.derived("C_total", lambda s: _read_only((s.C + s.mesh_damping * s._VVt).tocsr()))
 
     @property
     def _VVt(self):  # noqa: N802 - the matrix V Vᵀ
-        idx = np.flatnonzero(self.V)
-        v = self.V[idx]
-        n = self.n_free
-        return sp.coo_matrix((np.outer(v, v).ravel(), (np.repeat(idx, idx.size), np.tile(idx, idx.size))),
-                             shape=(n, n)).tocsr()
+        def build(s):
+            idx = np.flatnonzero(s.V)
+            v = s.V[idx]
+            n = s.n_free
+            return _read_only(sp.coo_matrix((np.outer(v, v).ravel(), (np.repeat(idx, idx.size),
+                                                                       np.tile(idx, idx.size))), shape=(n, n)).tocsr())
+        return self.derived("VVt", build)
 
     def gauged_solver(self, K=None) -> GaugedSolver:
         """A factorisation of K (default K̄ = K_s + k̄ V Vᵀ) on the rigid-mode gauge.
@@ -194,9 +215,12 @@ class DynamicSystem:
         Returns
         -------
         GaugedSolver
-            ``.solve(b)`` returns static displacements [m, rad] M-orthogonal to the rigid modes.
+            ``.solve(b)`` returns static displacements [m, rad] M-orthogonal to the rigid modes; that of K̄ is
+            factored once per system (`derived`).
         """
-        return GaugedSolver(self.K_mean if K is None else K, self.M, self.rigid)
+        if K is not None:
+            return GaugedSolver(K, self.M, self.rigid)
+        return self.derived("gauged_solver", lambda s: GaugedSolver(s.K_mean, s.M, s.rigid))
 
     def expand(self, q_free):
         """Full-DOF array from free-DOF values along the last axis (fixed DOFs = 0)."""
@@ -323,6 +347,18 @@ class DynamicSystem:
         return DynamicSystem(self.M, shift(self.C), self.K_structure, self.V, self.mesh_damping, self.load, self.mesh,
                              omega, self.torque, self.model, self.free, self.rigid, self.G, self.mesh_period,
                              dict(self.description, speed_rpm=float(speed_rpm)), low_rank)
+
+
+#: the fields of a `DynamicSystem` that its `derived` values may depend on
+_SOURCES = ("M", "C", "K_structure", "V", "mesh_damping", "load", "mesh", "speed", "free", "rigid", "G",
+            "low_rank_damping")
+
+
+def _read_only(A):
+    """The sparse matrix ``A`` with its arrays made read-only (a cached value shared by every caller)."""
+    for a in (A.data, A.indices, A.indptr):
+        a.flags.writeable = False
+    return A
 
 
 def _linearisation_load(model, static, rolling_stiffness):

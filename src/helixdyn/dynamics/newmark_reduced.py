@@ -64,8 +64,14 @@ class ReducedSystem:
         self.rigid = MT.T @ full.rigid if full.rigid.shape[1] else np.zeros((T.shape[1], 0))
         self.n_free = T.shape[1]
 
-    def __getattr__(self, name):
+    def __getattr__(self, name):  # the full system's mesh, speed, model ...; never its private state or cache
+        if name.startswith("_"):
+            raise AttributeError(name)
         return getattr(self.full, name)
+
+    def derived(self, key, build):
+        """``build(self)``, not kept: a projection has no cache, and never reads the full system's."""
+        return build(self)
 
     def gauged_solver(self, K=None) -> GaugedSolver:
         """A factorisation of the reduced K (default the reduced K̄) on the reduced rigid-mode gauge."""
