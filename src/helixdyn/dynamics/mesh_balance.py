@@ -23,7 +23,8 @@ import scipy.sparse.linalg as spla
 from ..errors import ConvergenceError
 from ..threads import single_blas_thread
 
-__all__ = ["solve_balance", "balance_memory", "balance_seconds", "DENSE_HARMONICS", "SWEEP_DENSE_HARMONICS",
+__all__ = ["solve_balance", "solve_dense", "real_parts",
+           "balance_memory", "balance_seconds", "DENSE_HARMONICS", "SWEEP_DENSE_HARMONICS",
            "TOLERANCE"]
 
 #: the largest H solved by the dense reference (≈ 150 (H+1)² bytes: 0.1 GB at H = 800)
@@ -32,6 +33,9 @@ DENSE_HARMONICS = 800
 SWEEP_DENSE_HARMONICS = 200
 #: relative residual ‖A δ − b‖ / ‖b‖ at which the iterative solve stops
 TOLERANCE = 1e-13
+#: bytes of the dense balances built and solved at a time (`solve_dense`): a few matrices that stay in the cache
+#: (a whole block's, 4.5 MB at H = 93 and 16 speeds, is read from memory three times: 1.9× slower)
+CACHE_BYTES = 2 ** 20
 #: GMRES restart length and most restarts
 RESTART, MOST_RESTARTS = 60, 40
 #: the preconditioner's residue classes are used only up to this block size (else no preconditioner); its blocks
@@ -84,24 +88,68 @@ def balance_seconds(harmonics: int, flop_seconds: float) -> float:
 
 
 def _dense(g, kappa, forcing, static_delta):
-    """The reference: the real 2(H+1) system of δ_0..δ_H (Toeplitz κ_{n−m} and Hankel κ_{n+m} parts)."""
-    H = g.size - 1
-    n = np.arange(H + 1)
-    # Σ_m κ_{n−m} δ_m = (K1 δ)_n + (K2 conj δ)_n over m = 0..H (the mesh damping acts on δ̇ only: no ė_m term)
-    K1 = kappa[(n[:, None] - n[None, :]) + 2 * H]
-    K2 = kappa[(n[:, None] + n[None, :]) + 2 * H]
-    K2[:, 0] = 0.0
+    """The reference: the real (2H+1) system of one point (`solve_dense` of one set of receptances)."""
+    delta, r, residual = solve_dense(g[None], kappa, forcing, static_delta, residual=True)
+    return delta[0], r[0], float(residual[0])
+
+
+def real_parts(kappa, H):
+    """F1ᵀ, F2ᵀ (2H+1, 2H+1), transposed (each balance matrix is then built in LAPACK's column order): the real
+    balance in x = (Re δ_0..δ_H, Im δ_1..δ_H) is (I + γ_r F1 + γ_i F2) x = b, its rows scaled by the real and
+    imaginary parts γ of g_n (row n of Re, then of Im, n ≥ 1). With T1 = κ_{n−m},
+    T2 = κ_{n+m} (m ≥ 1; the δ_{−m} = conj δ_m), Σ_m κ_{n−m} δ_m = (T1 + T2) Re δ + i (T1 − T2) Im δ, which is
+    also (F1 x) (its real parts, then its imaginary parts n ≥ 1; that of n = 0 is 0). Speed independent."""
+    h = H + 1
+    n = np.arange(h)
+    # Σ_m κ_{n−m} δ_m over m = −H..H (the mesh damping acts on δ̇ only: no ė_m term)
+    T1 = kappa[(n[:, None] - n[None, :]) + 2 * H]
+    T2 = kappa[(n[:, None] + n[None, :]) + 2 * H]
+    T2[:, 0] = 0.0
+    pr, pi = T1.real + T2.real, T1.imag + T2.imag  # T1 + T2
+    mr, mi = T1.real - T2.real, T1.imag - T2.imag  # T1 − T2
+    del T1, T2  # the peak memory of a large H (`balance_memory`)
+    F1t, F2t = np.empty((2, 2 * H + 1, 2 * H + 1))  # stored transposed: F1t[m, n] = F1[n, m]
+    F1t[:h, :h], F1t[h:, :h], F1t[:h, h:], F1t[h:, h:] = pr.T, -mi[:, 1:].T, pi[1:].T, mr[1:, 1:].T
+    F2t[:h, :h], F2t[h:, :h], F2t[:h, h:], F2t[h:, h:] = -pi.T, -mr[:, 1:].T, pr[1:].T, -mi[1:, 1:].T
+    return F1t, F2t
+
+
+def solve_dense(g, kappa, forcing, static_delta, *, residual=False):
+    """δ_n (S, H+1), r_n = Σ_m κ_{n−m} δ_m − (k_m e_m)_n (S, H+1) and, with ``residual``, the relative residual
+    (S,) of S balances at once (receptances g (S, H+1), one κ and forcing): the real (2H+1) systems of `real_parts`
+    built by two row scalings and solved by batched LAPACK calls of `CACHE_BYTES` each (each matrix on its own: a
+    speed's answer does not depend on the batch it is in, bit for bit)."""
+    S, h = g.shape
+    H = h - 1
+    F1t, F2t = real_parts(kappa, H)
+    gr = np.concatenate([g.real, g.real[:, 1:]], axis=1)
+    gi = np.concatenate([g.imag, g.imag[:, 1:]], axis=1)
     b = g * forcing
-    b[0] += static_delta
-    P, Q = g[:, None] * K1, g[:, None] * K2
-    P[np.diag_indices_from(P)] += 1.0
-    A = np.block([[P.real + Q.real, Q.imag - P.imag], [P.imag + Q.imag, P.real - Q.real]])
-    rhs = np.concatenate([b.real, b.imag])
+    b[:, 0] += static_delta
+    rhs = np.concatenate([b.real, b.imag[:, 1:]], axis=1)
+    x = np.empty_like(rhs)
+    res = np.empty(S)
+    diagonal = np.arange(2 * H + 1)
+    chunk = max(1, CACHE_BYTES // (8 * diagonal.size ** 2))  # matrices built and solved while in cache
     with single_blas_thread():
-        sol = np.linalg.solve(A, rhs)
-    residual = float(np.linalg.norm(A @ sol - rhs) / max(np.linalg.norm(rhs), 1e-300))
-    delta = sol[:H + 1] + 1j * sol[H + 1:]
-    return delta, K1 @ delta + K2 @ np.conj(delta) - forcing, residual
+        for i in range(0, S, chunk):
+            At = F1t * gr[i:i + chunk, None, :]  # Aᵀ: the rows of A scaled, as columns
+            At += F2t * gi[i:i + chunk, None, :]
+            At[:, diagonal, diagonal] += 1.0
+            x[i:i + chunk] = np.linalg.solve(At.transpose(0, 2, 1), rhs[i:i + chunk, :, None])[..., 0]
+            if residual:
+                ax = np.einsum("sji,sj->si", At, x[i:i + chunk]) - rhs[i:i + chunk]
+                res[i:i + chunk] = np.linalg.norm(ax, axis=1) / np.maximum(np.linalg.norm(rhs[i:i + chunk], axis=1),
+                                                                           1e-300)
+            del At
+    delta = x[:, :h].astype(complex)
+    delta[:, 1:] += 1j * x[:, h:]
+    y = np.einsum("ji,sj->si", F1t, x)  # F1 x row by row (not a GEMM whose blocking depends on the batch size)
+    r = y[:, :h] - forcing
+    r[:, 1:] += 1j * y[:, h:]
+    if not residual:
+        return delta, r
+    return delta, r, res
 
 
 class _Convolution:

@@ -18,7 +18,7 @@ from scipy.sparse.csgraph import reverse_cuthill_mckee
 from ..errors import InputError
 from ..threads import single_blas_thread
 from .harmonic_balance import _aligned, excitation_harmonics  # the single-point solver's pattern and excitation
-from .mesh_balance import SWEEP_DENSE_HARMONICS, solve_balance
+from .mesh_balance import SWEEP_DENSE_HARMONICS, solve_balance, solve_dense
 from .reduced import (
     STATE_SPACE_TOLERANCE,
     ModalBasis,
@@ -237,33 +237,16 @@ def balance(ctx: TorqueContext, g):
     """DTE harmonics δ_{−H..H} (S, 2H+1) of the (2H+1) harmonic-balance system on the mesh coordinate,
     δ_n + g_n Σ_m κ_{n−m} δ_m = g_n (k_m e_m)_n + Vᵀ K̄⁺ F δ_{n0}, batched over the speeds; and r_n (S, H+1).
     Since δ_{−n} = conj(δ_n) (a real response) it is solved as the real system of the same size in δ_0 and the real
-    and imaginary parts of δ_1..δ_H (4× fewer FLOPs than the complex one). Beyond `SWEEP_DENSE_HARMONICS` (the
+    and imaginary parts of δ_1..δ_H (4× fewer FLOPs than the complex one; `mesh_balance.solve_dense`, one batched
+    LAPACK call for the block). Beyond `SWEEP_DENSE_HARMONICS` (the
     batch of dense matrices, S (2H+1)² complex, would not fit) one speed at a time by `mesh_balance.solve_balance`."""
     H = ctx.harmonics
     if H > SWEEP_DENSE_HARMONICS:  # one speed at a time (dense or iterative by H alone: the same answer per block)
         solved = [solve_balance(gi, ctx.kappa, ctx.ke[H:], ctx.static_delta) for gi in g]
         delta = np.array([np.concatenate([np.conj(d[:0:-1]), d]) for d, _, _ in solved])
         return delta, np.array([r for _, r, _ in solved])
-    n = np.arange(H + 1)
-    T1 = ctx.kappa[(n[:, None] - n[None, :]) + 2 * H]  # κ_{n−m}, m = 0..H (the δ_m)
-    T2 = ctx.kappa[(n[:, None] + n[None, :]) + 2 * H]  # κ_{n+m} (the δ_{−m} = conj δ_m, m ≥ 1)
-    T2[:, 0] = 0.0
-    eye = np.eye(H + 1)
-    ca = g[:, :, None] * (T1 + T2) + eye  # coefficients of Re δ_m
-    cb = 1j * (g[:, :, None] * (T1 - T2) + eye)[:, :, 1:]  # of Im δ_m, m ≥ 1
-    A = np.empty((g.shape[0], 2 * H + 1, 2 * H + 1))
-    A[:, :H + 1, :H + 1], A[:, :H + 1, H + 1:] = ca.real, cb.real
-    A[:, H + 1:, :H + 1], A[:, H + 1:, H + 1:] = ca.imag[:, 1:], cb.imag[:, 1:]
-    b = g * ctx.ke[H:]
-    b[:, 0] += ctx.static_delta
-    x = np.linalg.solve(A, np.concatenate([b.real, b.imag[:, 1:]], axis=1)[..., None])[..., 0]
-    dn = x[:, :H + 1].astype(complex)
-    dn[:, 1:] += 1j * x[:, H + 1:]
+    dn, r = solve_dense(g, ctx.kappa, ctx.ke[H:], ctx.static_delta)
     delta = np.concatenate([np.conj(dn[:, :0:-1]), dn], axis=1)
-    # row by row (einsum, not a GEMM whose blocking depends on the batch size): a speed's answer does not depend on
-    # the block it falls in
-    nn = np.arange(-H, H + 1)
-    r = np.einsum("ij,sj->si", ctx.kappa[(nn[H:, None] - nn[None, :]) + 2 * H], delta) - ctx.ke[H:]
     return delta, r
 
 
