@@ -22,10 +22,14 @@ def test_chain_receptances_equal_a_sparse_lu_per_harmonic(ops, solver, monkeypat
     assert np.max(np.abs(u[1:] - ref)) / np.max(np.abs(ref)) <= 1e-10
     assert np.max(np.abs(g[1:] - ref @ s.V) / np.abs(ref @ s.V)) <= 1e-10
     assert residual <= 1e-10
+    def unbuilt(system):
+        return "not set up"
+
     if solver == "numpy":
-        assert "_receptance_chains" not in s.__dict__
+        assert s.derived("receptance_chains", unbuilt) == "not set up"
         return
-    kept = s.__dict__["_receptance_chains"]
+    kept = s.derived("receptance_chains", unbuilt)
+    assert kept != "not set up"
     mesh_receptances(s, H)
-    assert s.__dict__["_receptance_chains"] is kept  # set up once per system
-    assert "_receptance_chains" not in s.with_speed(6000.0).__dict__
+    assert s.derived("receptance_chains", unbuilt) is kept  # set up once per system (`DynamicSystem.derived`)
+    assert s.with_speed(6000.0).derived("receptance_chains", unbuilt) == "not set up"

@@ -29,8 +29,8 @@ import scipy.sparse.linalg as spla
 
 from ..errors import InputError
 from ..threads import single_blas_thread
-from .mesh_balance import solve_balance
-from .solution import ParametricInstabilityWarning, PeriodicResponse, position_force
+from .mesh_balance import DENSE_HARMONICS, real_parts, solve_balance
+from .solution import ParametricInstabilityWarning, PeriodicResponse, position_force, position_grid
 
 __all__ = ["solve_harmonic_balance", "mesh_receptances"]
 
@@ -76,17 +76,16 @@ def mesh_receptances(system, harmonics, frequency=None, *, low_rank=True):
     g : ndarray (H+1,) complex [m/N]
     static : GaugedSolver of K̄ (for the mean load)
     residual : float
-        Largest ‖D_n u_n − V‖ / ‖V‖ over n ≥ 1 (with the full D_n).
+        Largest ‖D_n u_n − V‖ / ‖V‖ over n ≥ 1 (with the full D_n; on the chains at n = 1 and H, each chain's
+        solve being checked by its own residual, `chain.RESIDUAL_TOLERANCE`).
     """
     s = system
     w0 = s.fundamental if frequency is None else float(frequency)
     H = int(harmonics)
     n = s.n_free
-    static = s.__dict__.get("_gauged_solver")  # K̄ on the gauge, factored once per system
-    if static is None:
-        static = s.__dict__["_gauged_solver"] = s.gauged_solver()
+    static = s.gauged_solver()  # K̄ on the gauge, factored once per system
     u = np.zeros((H + 1, n), complex)
-    u[0] = static.solve(s.V)
+    u[0] = s.derived("mean_receptance", lambda x: x.gauged_solver().solve(x.V))
     worst = 0.0
     from .chain import compiled
     if H and s.low_rank_damping is None and compiled(H):  # the numpy chains are no faster than SuperLU here
@@ -145,22 +144,30 @@ def mesh_receptances(system, harmonics, frequency=None, *, low_rank=True):
 
 def _chain_receptances(s, w):
     """u_n = D_n⁻¹ V (H, n_free) at the frequencies w (H,) on the chains of D_n that V touches (`chain`: a static
-    elimination order set up once per system, kept on it), and the largest full residual ‖D_n u_n − V‖ / ‖V‖."""
-    from .chain import chains, solve_chains
-    found = s.__dict__.get("_receptance_chains")
-    if found is None:
-        K, M, C = s.K_mean.tocsr(), s.M.tocsr(), s.C_total.tocsr()
-        G = s.G if s.G is not None else sp.csr_matrix(M.shape)
-        found = chains(K.tocsc(), M.tocsc(), (C - s.speed * G).tocsc(), G.tocsc(), s.V), K, M, C
-        s.__dict__["_receptance_chains"] = found
-    chain_list, K, M, C = found
+    elimination order set up once per system, kept on it, each solve checked by its own residual, a sparse LU
+    where it fails), and the full residual ‖D_n u_n − V‖ / ‖V‖ at the lowest and highest harmonic (the chains'
+    assembly into u checked)."""
+    from .chain import solve_chains
+    chain_list, KMC = s.derived("receptance_chains", _setup_chains)
     xs, _ = solve_chains(chain_list, w, s.speed)
     u = np.zeros((w.size, s.n_free), complex)
     for x, ch in zip(xs, chain_list):
         u[:, ch.rows] = x
-    ut = u.T
-    r = K @ ut - (M @ ut) * (w * w) + (C @ ut) * (1j * w) - s.V[:, None]
+    n = s.n_free
+    probe = np.unique([0, w.size - 1])  # every solve's own residual is checked by the chain kernel
+    y = (KMC @ np.ascontiguousarray(u[probe].T).view(float)).view(complex)  # K u, M u, C u at once
+    wp = w[probe]
+    r = y[:n] - y[n:2 * n] * (wp * wp) + y[2 * n:] * (1j * wp) - s.V[:, None]
     return u, float(np.max(np.linalg.norm(r, axis=0)) / np.linalg.norm(s.V))
+
+
+def _setup_chains(s):
+    """The chains of D_n that V touches (`chain.chains`, a static elimination order) and K̄, M, C_t stacked (3n × n,
+    for the residual check), once per system (`DynamicSystem.derived`)."""
+    from .chain import chains
+    K, M, C = s.K_mean.tocsr(), s.M.tocsr(), s.C_total.tocsr()
+    G = s.G if s.G is not None else sp.csr_matrix(M.shape)
+    return chains(K.tocsc(), M.tocsc(), (C - s.speed * G).tocsc(), G.tocsc(), s.V), sp.vstack([K, M, C]).tocsr()
 
 
 def solve_harmonic_balance(system, harmonics=None, samples_per_period=None, stability=True) -> PeriodicResponse:
@@ -188,29 +195,32 @@ def solve_harmonic_balance(system, harmonics=None, samples_per_period=None, stab
     """
     t_start = time.perf_counter()
     s = system
-    H = s.mesh.response_harmonics() if harmonics is None else int(harmonics)
+    H = s.derived("response_harmonics", lambda x: x.mesh.response_harmonics()) if harmonics is None else int(harmonics)
     if H < 0:
         raise InputError("harmonics", f"must be >= 0, got {H}")
     n_t = _record_length(s, H, samples_per_period)
     w0 = s.fundamental
     c_m = s.mesh_damping
     u, g, static, rec_residual = mesh_receptances(s, H)
-    wF = static.solve(s.load)
-    kappa, ke = excitation_harmonics(s.mesh, H)
-    delta, r, residual = solve_balance(g, kappa, ke[H:], s.V @ wF)
+    wF = s.derived("mean_displacement", lambda x: x.gauged_solver().solve(x.load))
+    kappa, ke = s.derived(("excitation_harmonics", H), lambda x: excitation_harmonics(x.mesh, H))
+    parts = s.derived(("balance_parts", H), lambda x: real_parts(kappa, H)) if H <= DENSE_HARMONICS else None
+    delta, r, residual = solve_balance(g, kappa, ke[H:], s.V @ wF, parts=parts)
     X = -u * r[:, None]
     X[0] += wF
     X[0] = static.remove_rigid(X[0].real).astype(complex)
     h = np.arange(H + 1)
-    q, v, a = _sampled_motion(X, w0, n_t)
+    iw = 1j * w0 * h
+    q, v, a = _sampled_motion(X, iw, n_t)
     t = np.arange(n_t) * (s.period_time / n_t)
-    dh = np.zeros(n_t // 2 + 1, complex)
-    dh[:H + 1] = delta * n_t
-    dte = np.fft.irfft(dh, n_t)
-    ddte = np.fft.irfft(dh * np.concatenate([1j * h * w0, np.zeros(n_t // 2 - H)]), n_t)
-    k, em, _ = s.mesh.sample(n_t)
+    dh = np.zeros((2, n_t // 2 + 1), complex)
+    dh[:, :H + 1] = delta * n_t
+    dh[1, :H + 1] *= iw
+    dte, ddte = np.fft.irfft(dh, n_t, axis=1)
+    k, em, _ = s.derived(("samples", n_t), lambda x: x.mesh.sample(n_t))
     W = k * (dte - em) + c_m * ddte
-    W_positions = position_force(s.mesh, delta, w0, c_m)
+    W_positions = position_force(s.mesh, delta, w0, c_m, grid=s.derived(("position_grid", H),
+                                                                       lambda x: position_grid(x.mesh, H)))
     w_min = float(W_positions.min())
     amp = np.abs(delta[1:])
     tail = float(amp[-1] / amp.max()) if amp.size and amp.max() > 0 else 0.0
@@ -270,17 +280,15 @@ def excitation_harmonics(mesh, H):
     return kappa, ke
 
 
-def _sampled_motion(X, w0, n_t):
-    """Displacement, velocity and acceleration (n_t, n) over one period from the harmonics X_n (n = 0..H)."""
+def _sampled_motion(X, iw, n_t):
+    """Displacement, velocity and acceleration (n_t, n) over one period from the harmonics X_n (n = 0..H) and
+    iw = i n ω₀ (one inverse FFT of the three)."""
     H = X.shape[0] - 1
-    Y = np.zeros((n_t // 2 + 1, X.shape[1]), complex)
-    iw = (1j * np.arange(H + 1) * w0)[:, None]
-    Y[:H + 1] = X * n_t
-    q = np.fft.irfft(Y, n_t, axis=0)
-    Y[:H + 1] *= iw
-    v = np.fft.irfft(Y, n_t, axis=0)
-    Y[:H + 1] *= iw
-    return q, v, np.fft.irfft(Y, n_t, axis=0)
+    Y = np.zeros((3, n_t // 2 + 1, X.shape[1]), complex)
+    Y[:, :H + 1] = X * n_t
+    Y[1, :H + 1] *= iw[:, None]
+    Y[2, :H + 1] *= (iw * iw)[:, None]
+    return tuple(np.fft.irfft(Y, n_t, axis=1))
 
 
 def stability_message(system, stab) -> str:

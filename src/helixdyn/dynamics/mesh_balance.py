@@ -43,7 +43,7 @@ RESTART, MOST_RESTARTS = 60, 40
 MOST_BLOCK = 64
 
 
-def solve_balance(g, kappa, forcing, static_delta, *, method=None):
+def solve_balance(g, kappa, forcing, static_delta, *, method=None, parts=None):
     """δ_n (n = 0..H), r_n = Σ_m κ_{n−m} δ_m − (k_m e_m)_n and the relative residual of the solve.
 
     Parameters
@@ -58,11 +58,13 @@ def solve_balance(g, kappa, forcing, static_delta, *, method=None):
         Vᵀ K̄⁺ F [m].
     method : {"dense", "iterative"}, optional
         Default: dense up to `DENSE_HARMONICS`, iterative beyond.
+    parts : tuple, optional
+        `real_parts` (kappa, H) of the dense solve when the caller keeps them (default: computed here).
     """
     H = g.size - 1
     method = method or ("dense" if H <= DENSE_HARMONICS else "iterative")
     if method == "dense":
-        return _dense(g, kappa, forcing, static_delta)
+        return _dense(g, kappa, forcing, static_delta, real_parts(kappa, H) if parts is None else parts)
     if method != "iterative":
         raise ValueError(f"method must be 'dense' or 'iterative', got {method!r}")
     return _iterative(g, kappa, forcing, static_delta)
@@ -87,10 +89,27 @@ def balance_seconds(harmonics: int, flop_seconds: float) -> float:
     return 300 * 10.0 * n * np.log2(n) * flop_seconds * 20  # FFTs run far below the dense flop rate
 
 
-def _dense(g, kappa, forcing, static_delta):
-    """The reference: the real (2H+1) system of one point (`solve_dense` of one set of receptances)."""
-    delta, r, residual = solve_dense(g[None], kappa, forcing, static_delta, residual=True)
-    return delta[0], r[0], float(residual[0])
+def _dense(g, kappa, forcing, static_delta, parts):
+    """The reference: the real (2H+1) system of one point (as one matrix of `solve_dense`), by LAPACK's gesv."""
+    from scipy.linalg.lapack import dgesv
+    h = g.size
+    F1t, F2t = parts
+    gr, gi = np.concatenate([g.real, g.real[1:]]), np.concatenate([g.imag, g.imag[1:]])
+    At = F1t * gr
+    At += F2t * gi
+    At.reshape(-1)[::h + h] += 1.0  # the diagonal (2H+1 = h + h − 1 columns)
+    b = g * forcing
+    b[0] += static_delta
+    rhs = np.concatenate([b.real, b.imag[1:]])
+    with single_blas_thread():
+        _, _, x, _ = dgesv(At.T, rhs)  # At.T: A in column order, no copy
+    residual = float(np.linalg.norm(x @ At - rhs) / max(np.linalg.norm(rhs), 1e-300))
+    y = x @ F1t  # F1 x
+    delta = x[:h] + 0j
+    delta[1:] += 1j * x[h:]
+    r = y[:h] - forcing
+    r[1:] += 1j * y[h:]
+    return delta, r, residual
 
 
 def real_parts(kappa, H):

@@ -5,7 +5,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["PeriodicResponse", "ParametricInstabilityWarning", "position_force"]
+__all__ = ["PeriodicResponse", "ParametricInstabilityWarning", "position_force", "position_grid"]
 
 
 class ParametricInstabilityWarning(UserWarning):
@@ -67,25 +67,37 @@ class PeriodicResponse:
         return self.peak_force[1] < 0.0
 
 
-def position_force(series, delta, rate_factor, damping):
+def position_grid(series, harmonics):
+    """What `position_force` needs of ``series`` for H = ``harmonics`` when its positions are on the uniform grid
+    j·period/N (an LTCA table): (step, k_m, e_m at the positions), the inverse-FFT grid being N·step; None otherwise."""
+    angle = np.asarray(series.position_angles(), float)
+    N = angle.size
+    if not (N and np.allclose(angle, np.arange(N) * (series.period / N), rtol=0.0, atol=1e-9 * series.period)):
+        return None
+    step = max(-(-(2 * (int(harmonics) + 1)) // N), -(-(2 * series.harmonics + 2) // N))
+    k, e, _ = (x[::step] for x in series.sample(N * step))
+    return step, k, e
+
+
+def position_force(series, delta, rate_factor, damping, *, grid=False):
     """W = k_m (δ − e_m) + c_m δ̇ [N] at the LTCA positions of `series` (`MeshSeries.position_angles`) from the
     one-sided harmonics δ_n (n = 0..H, e^{i n ω₀ t}) of the mesh deflection [m]; ``rate_factor`` = ω₀ [rad/s]
     (δ̇_n = i n ω₀ δ_n), ``damping`` c_m [N s/m]. Positions on the uniform grid j·period/N (an LTCA table) are
-    read from an inverse FFT on a multiple of that grid (O(H log H)); other angles are summed directly."""
-    angle = np.asarray(series.position_angles(), float)
+    read from an inverse FFT on a multiple of that grid (O(H log H)); other angles are summed directly.
+    ``grid``: `position_grid` (series, H) when the caller keeps it (default: computed here)."""
     n = np.arange(len(delta))
-    w = np.where(n == 0, 1.0, 2.0) * np.asarray(delta)
-    N = angle.size
-    if N and np.allclose(angle, np.arange(N) * (series.period / N), rtol=0.0, atol=1e-9 * series.period):
-        step = max(-(-(2 * n.size) // N), -(-(2 * series.harmonics + 2) // N))
-        M = N * step
-        y = np.zeros(M // 2 + 1, complex)
-        y[:n.size] = np.asarray(delta) * M
-        d = np.fft.irfft(y, M)[::step]
-        y[:n.size] *= 1j * rate_factor * n
-        dd = np.fft.irfft(y, M)[::step]
-        k, e, _ = (x[::step] for x in series.sample(M))
+    if grid is False:
+        grid = position_grid(series, n.size - 1)
+    if grid is not None:
+        step, k, e = grid
+        M = k.size * step
+        y = np.zeros((2, M // 2 + 1), complex)
+        y[:, :n.size] = np.asarray(delta) * M
+        y[1, :n.size] *= 1j * rate_factor * n
+        d, dd = np.fft.irfft(y, M, axis=1)[:, ::step]
         return k * (d - e) + damping * dd
+    angle = np.asarray(series.position_angles(), float)
+    w = np.where(n == 0, 1.0, 2.0) * np.asarray(delta)
     k, e, _ = series.evaluate(angle)
     z = np.exp(1j * series.order * np.multiply.outer(angle, n))
     return k * (z @ w).real - k * e + damping * (z @ (w * (1j * rate_factor * n))).real
