@@ -176,12 +176,14 @@ class DynamicSystem:
         (`copy.copy`, which shares this cache) or a field replaced by assignment never reads a value of other
         matrices; `dataclasses.replace`, `with_speed` and `with_mesh` start with an empty cache. Keep the
         values read-only: every caller shares them."""
-        sources = tuple(getattr(self, f) for f in _SOURCES)
+        sources = (self.M, self.C, self.K_structure, self.V, self.mesh_damping, self.load, self.mesh, self.speed,
+                   self.free, self.rigid, self.G, self.low_rank_damping)
+        ids = tuple(map(id, sources))  # the entry keeps its sources alive: their ids are not reused meanwhile
         hit = self._derived.get(key)
-        if hit is not None and len(hit[0]) == len(sources) and all(a is b for a, b in zip(hit[0], sources)):
-            return hit[1]
+        if hit is not None and hit[1] == ids:
+            return hit[2]
         value = build(self)
-        self._derived[key] = (sources, value)
+        self._derived[key] = (sources, ids, value)
         return value
 
     @property
@@ -347,11 +349,6 @@ class DynamicSystem:
         return DynamicSystem(self.M, shift(self.C), self.K_structure, self.V, self.mesh_damping, self.load, self.mesh,
                              omega, self.torque, self.model, self.free, self.rigid, self.G, self.mesh_period,
                              dict(self.description, speed_rpm=float(speed_rpm)), low_rank)
-
-
-#: the fields of a `DynamicSystem` that its `derived` values may depend on
-_SOURCES = ("M", "C", "K_structure", "V", "mesh_damping", "load", "mesh", "speed", "free", "rigid", "G",
-            "low_rank_damping")
 
 
 def _read_only(A):

@@ -154,7 +154,7 @@ def _chain_receptances(s, w):
     for x, ch in zip(xs, chain_list):
         u[:, ch.rows] = x
     n = s.n_free
-    probe = np.unique([0, w.size - 1])  # every solve's own residual is checked by the chain kernel
+    probe = [0, w.size - 1] if w.size > 1 else [0]  # every solve's own residual is checked by the chain kernel
     y = (KMC @ np.ascontiguousarray(u[probe].T).view(float)).view(complex)  # K u, M u, C u at once
     wp = w[probe]
     r = y[:n] - y[n:2 * n] * (wp * wp) + y[2 * n:] * (1j * wp) - s.V[:, None]
@@ -202,9 +202,7 @@ def solve_harmonic_balance(system, harmonics=None, samples_per_period=None, stab
     w0 = s.fundamental
     c_m = s.mesh_damping
     u, g, static, rec_residual = mesh_receptances(s, H)
-    wF = s.derived("mean_displacement", lambda x: x.gauged_solver().solve(x.load))
-    kappa, ke = s.derived(("excitation_harmonics", H), lambda x: excitation_harmonics(x.mesh, H))
-    parts = s.derived(("balance_parts", H), lambda x: real_parts(kappa, H)) if H <= DENSE_HARMONICS else None
+    wF, kappa, ke, parts, (k, em, _), grid = s.derived(("point", H, n_t), lambda x: _point_setup(x, H, n_t))
     delta, r, residual = solve_balance(g, kappa, ke[H:], s.V @ wF, parts=parts)
     X = -u * r[:, None]
     X[0] += wF
@@ -217,10 +215,8 @@ def solve_harmonic_balance(system, harmonics=None, samples_per_period=None, stab
     dh[:, :H + 1] = delta * n_t
     dh[1, :H + 1] *= iw
     dte, ddte = np.fft.irfft(dh, n_t, axis=1)
-    k, em, _ = s.derived(("samples", n_t), lambda x: x.mesh.sample(n_t))
     W = k * (dte - em) + c_m * ddte
-    W_positions = position_force(s.mesh, delta, w0, c_m, grid=s.derived(("position_grid", H),
-                                                                       lambda x: position_grid(x.mesh, H)))
+    W_positions = position_force(s.mesh, delta, w0, c_m, grid=grid)
     w_min = float(W_positions.min())
     amp = np.abs(delta[1:])
     tail = float(amp[-1] / amp.max()) if amp.size and amp.max() > 0 else 0.0
@@ -248,6 +244,15 @@ def solve_harmonic_balance(system, harmonics=None, samples_per_period=None, stab
         if not res.stability["stable"]:
             warnings.warn(stability_message(s, res.stability), ParametricInstabilityWarning, stacklevel=2)
     return res
+
+
+def _point_setup(s, H, n_t):
+    """What a point of ``s`` at H harmonics and n_t samples needs that the system determines (kept by
+    `DynamicSystem.derived`): K̄⁺F, κ and (k_m e_m)_n, the dense balance's real parts, k_m, e_m, e_m' at the
+    samples, the position-force grid."""
+    kappa, ke = excitation_harmonics(s.mesh, H)
+    parts = real_parts(kappa, H) if H <= DENSE_HARMONICS else None
+    return s.gauged_solver().solve(s.load), kappa, ke, parts, s.mesh.sample(n_t), position_grid(s.mesh, H)
 
 
 def _record_length(s, H, samples_per_period) -> int:
