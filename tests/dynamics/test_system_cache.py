@@ -84,3 +84,15 @@ def test_a_reduced_system_never_sees_the_full_systems_cache(system):
     direct = np.linalg.solve(K - (w * w)[:, None, None] * M + (1j * w)[:, None, None] * C,
                              np.broadcast_to(r.V.astype(complex), (H, m))[..., None])[..., 0]
     assert np.max(np.abs(u[1:] - direct)) <= 1e-9 * np.max(np.abs(direct))
+
+
+def test_a_system_pickles_after_a_solve_and_starts_with_an_empty_cache(system):
+    """A system shipped to a worker after a harmonic balance (its cache holds SuperLU factors, which do not pickle:
+    24acf22 failed here) arrives without the cache and solves to the same answer."""
+    import pickle
+    H = 12
+    want = solve_harmonic_balance(system, harmonics=H, stability=False).harmonics["displacement"]
+    other = pickle.loads(pickle.dumps(system))
+    assert other.derived("receptance_chains", lambda x: "not set up") == "not set up"
+    got = solve_harmonic_balance(other, harmonics=H, stability=False).harmonics["displacement"]
+    assert np.max(np.abs(got - want)) <= 1e-12 * np.max(np.abs(want))
