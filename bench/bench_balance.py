@@ -25,6 +25,21 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 
 
+def _timed(module, name):
+    """Replace ``module.name`` by a wrapper adding its CPU time to ``spent[0]``; returns (the original, spent)."""
+    import time
+    original, spent = getattr(module, name), [0.0]
+
+    def timed(*args, **kw):
+        c = time.process_time()
+        out = original(*args, **kw)
+        spent[0] += time.process_time() - c
+        return out
+
+    setattr(module, name, timed)
+    return original, spent
+
+
 def point(solves):
     """CPU [ms] of the HB point: best whole solve, the chain solves of that solve, and the best rest."""
     import time
@@ -42,19 +57,11 @@ def point(solves):
     case = load_case("yuan2018")
     ltca = run_ltca(case, torques=[2500.0], errors="short")
     s = DynamicSystem.build(system_model(case, 2500.0), MeshExcitation.from_ltca(ltca, 2500.0), 5000.0)
-    original, spent = chain.solve_chains, [0.0]
-
-    def timed(*args, **kw):
-        c = time.process_time()
-        out = original(*args, **kw)
-        spent[0] += time.process_time() - c
-        return out
-
     total, chains = [], []
     with single_blas_thread():
         for _ in range(5):
             solve_harmonic_balance(s, stability=False)
-        chain.solve_chains = timed
+        original, spent = _timed(chain, "solve_chains")
         try:
             for _ in range(solves):
                 spent[0] = 0.0
@@ -81,15 +88,7 @@ def fig8():
     case = load_case("yuan2018")
     run_ltca(case, torques=list(DEFAULT_TORQUES), errors="short")  # warm: imports and the body terms' memo
     run_sweep(case, [1000.0, 1025.0], [100.0], workers=1)
-    original, spent = base_receptance.balance, [0.0]
-
-    def timed(*args, **kw):
-        c = time.process_time()
-        out = original(*args, **kw)
-        spent[0] += time.process_time() - c
-        return out
-
-    base_receptance.balance = timed
+    original, spent = _timed(base_receptance, "balance")
     try:
         with single_blas_thread():
             c = time.process_time()
