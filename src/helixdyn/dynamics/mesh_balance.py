@@ -4,7 +4,7 @@ The equations (`harmonic_balance`) for the DTE harmonics δ_n, |n| ≤ H, with �
 
     δ_n + g_n Σ_m κ_{n−m} δ_m = b_n,   b_n = g_n (k_m e_m)_n + Vᵀ K̄⁺F δ_{n0}.
 
-Up to `DENSE_HARMONICS` they are solved densely (the reference: a real 2(H+1) system, O(H²) memory, O(H³) time).
+Up to `DENSE_HARMONICS` they are solved densely (the reference: a real (2H+1) system, O(H²) memory, O(H³) time).
 Beyond it the dense matrices of a long excitation cycle (a hunting cycle of thousands of mesh periods: H in the
 ten thousands) do not fit in memory, and the same two-sided system is solved by GMRES (scipy.sparse.linalg) with
 the convolution Σ_m κ_{n−m} δ_m done by FFT (O(H log H) per product, O(H) memory). Its preconditioner is the
@@ -80,7 +80,7 @@ def balance_memory(harmonics: int) -> float:
 
 
 def balance_seconds(harmonics: int, flop_seconds: float) -> float:
-    """Seconds of `solve_balance` at H harmonics: the dense LU of the 2(H+1) real system, or a few hundred FFT
+    """Seconds of `solve_balance` at H harmonics: the dense LU of the (2H+1) real system, or a few hundred FFT
     products of length ≈ 6H (counted at a twentieth of the dense flop rate)."""
     h = int(harmonics) + 1
     if h - 1 <= DENSE_HARMONICS:
