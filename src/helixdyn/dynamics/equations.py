@@ -172,10 +172,10 @@ class DynamicSystem:
     def derived(self, key, build):
         """``build(self)``, computed once per system and kept on it under ``key`` (any hashable): the system's
         explicit cache of what its fields determine (K̄, a factorisation, the excitation's samples). A value is
-        rebuilt when a field it may depend on has been given another object since, so a shallow copy
-        (`copy.copy`, which shares this cache) or a field replaced by assignment never reads a value of other
-        matrices; `dataclasses.replace`, `with_speed` and `with_mesh` start with an empty cache. Keep the
-        values read-only: every caller shares them."""
+        rebuilt when a field it may depend on (the matrices, vectors, mesh, speed and damping) has been given
+        another object since, so a field replaced by assignment never reads a value of other matrices; a copy or
+        a pickle (`__getstate__`), `dataclasses.replace`, `with_speed` and `with_mesh` start with an empty cache.
+        Keep the values read-only: every caller shares them."""
         sources = (self.M, self.C, self.K_structure, self.V, self.mesh_damping, self.load, self.mesh, self.speed,
                    self.free, self.rigid, self.G, self.low_rank_damping)
         ids = tuple(map(id, sources))  # the entry keeps its sources alive: their ids are not reused meanwhile
