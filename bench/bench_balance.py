@@ -3,7 +3,8 @@
     python bench/bench_balance.py [--base 24acf22] [--repeats 3] [--point-solves 60]
 
 Each measurement runs in its own process, this tree's and the base revision's (a temporary `git worktree` of
-``--base``, run with this venv's Python and its ``src`` first on the path) interleaved, ``--repeats`` times; the
+``--base``, run with this venv's Python and its ``src`` first on the path) interleaved, each first in turn,
+``--repeats`` times; the
 best of each is printed with the pair's ratio and the load. CPU time, one BLAS thread:
 - one harmonic-balance point (yuan2018 short-term, 2500 N m, 5000 r/min, no Floquet, warm,
   HELIXDYN_CHAIN_SOLVER=compiled, as bench_floors.py's ``hb`` row): the whole solve, the chain solves inside it
@@ -123,9 +124,9 @@ def main(argv=None):
         try:
             trees = {"this tree": root / "src", f"base {args.base}": base / "src"}
             best: dict = {name: {} for name in trees}
-            for _ in range(args.repeats):
+            for repeat in range(args.repeats):
                 for what in ("point",) + (() if args.skip_fig8 else ("fig8",)):
-                    for name, src in trees.items():
+                    for name, src in list(trees.items())[::1 if repeat % 2 == 0 else -1]:  # each first in turn
                         for key, value in _measure(src, what, args.point_solves).items():
                             best[name][key] = min(value, best[name].get(key, float("inf")))
         finally:
