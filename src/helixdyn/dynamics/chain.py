@@ -14,6 +14,7 @@ S⁻¹V are zero).
 """
 from __future__ import annotations
 
+import threading
 from dataclasses import dataclass
 
 import numpy as np
@@ -23,17 +24,20 @@ from scipy.sparse.csgraph import connected_components
 
 from ..kernel_choice import choose_kernel
 
-__all__ = ["Chain", "chains", "solve_chains", "RESIDUAL_TOLERANCE", "COMPILED_MIN_SOLVES"]
+__all__ = ["Chain", "Chains", "chains", "solve_chains", "RESIDUAL_TOLERANCE", "COMPILED_MIN_SOLVES"]
 
 #: entries of an assembled matrix below this fraction of its largest are its round-off and are dropped (they would
 #: couple the chains; the caller's check against the full D_n guards the drop)
 DROP = 1e-15
 #: a solve whose residual ‖S x − V‖ / ‖V‖ exceeds this is solved again by a sparse LU with pivoting
 RESIDUAL_TOLERANCE = 1e-10
-#: (ω, Ω) pairs of a run from which the compiled kernel (`chain_kernel`) is used when numba is installed: its import
-#: and cached code cost ~0.6 s of CPU once per process (measured unprofiled: import 0.25 s, cache load 0.3 s), and
-#: it saves ~0.13 ms a pair on yuan2018 (20 against 150 µs for its 6 chains); the choice depends on the count only
-#: (not on what a process loaded before: a worker and the caller give the same bits);
+#: (ω, Ω) pairs of a run from which the compiled kernel (`chain_kernel`) is used when numba is installed: numba's
+#: import and the load of the cached code cost ~0.5 s of CPU once per process (numba's own: its import ~0.2 s and
+#: its typing and target registries ~0.25 s, whatever the kernel; a new install's first run compiles, ~5 s), and
+#: it saves ~0.18 ms a pair on yuan2018 (~10 against ~190 µs for its 6 chains, `bench/bench_chains.py`), so it repays
+#: the load from ~3000 pairs and the first compile from ~30000; the choice depends on the count only (not on what
+#: a process loaded before: a worker and the caller give the same bits); a harmonic-balance point (H pairs, ~5 ms
+#: saved) repays the load only from ~100 points a process, so it is not compiled by default;
 #: ``HELIXDYN_CHAIN_SOLVER=numpy|compiled`` chooses for every run
 COMPILED_MIN_SOLVES = 10000
 
@@ -55,6 +59,13 @@ class Chain:
     ptr: np.ndarray  # (m+1,)
     below: np.ndarray
     fill: np.ndarray  # (2, f) entries of L + U outside the pattern of S
+    # the compiled kernel's program: slots of L + U (S's COO entries first, in their order, then the fill)
+    slot_count: int = 0
+    diag: np.ndarray = None  # (m,) the pivots' slots
+    lower: np.ndarray = None  # (len(below),) slot of L[i, k] for each i of below[ptr[k]:ptr[k+1]]
+    upper: np.ndarray = None  # (len(below),) slot of U[k, i]
+    update: np.ndarray = None  # slots of (i, j) over i, j in below[ptr[k]:ptr[k+1]], row-major, from update_ptr[k]
+    update_ptr: np.ndarray = None  # (m+1,)
 
     @property
     def size(self) -> int:
@@ -71,6 +82,41 @@ class Chain:
         """S(w, Ω) of the chain as a CSC matrix (the fallback's and the tests' reference)."""
         vals = self.K - w * w * self.M + 1j * w * (self.C + omega * self.G)
         return sp.csc_matrix((vals, (self.i, self.j)), shape=(self.size, self.size))
+
+
+def _with_program(ch: Chain) -> Chain:
+    """``ch`` with its compiled kernel's program (the slots each elimination step reads and updates)."""
+    m, nnz = ch.size, ch.i.size
+    pos = np.full((m, m), -1, np.int64)
+    pos[ch.i, ch.j] = np.arange(nnz)
+    pos[ch.fill[0], ch.fill[1]] = nnz + np.arange(ch.fill.shape[1])
+    empty = np.flatnonzero(pos[np.arange(m), np.arange(m)] < 0)  # a zero pivot (the residual check catches it)
+    pos[empty, empty] = nnz + ch.fill.shape[1] + np.arange(empty.size)
+    steps = [ch.below[ch.ptr[k]:ch.ptr[k + 1]] for k in range(m)]
+    ch.slot_count = nnz + ch.fill.shape[1] + empty.size
+    ch.diag = pos[np.arange(m), np.arange(m)]
+    ch.lower = np.concatenate([pos[R, k] for k, R in enumerate(steps)] + [np.zeros(0, np.int64)])
+    ch.upper = np.concatenate([pos[k, R] for k, R in enumerate(steps)] + [np.zeros(0, np.int64)])
+    ch.update = np.concatenate([pos[R[:, None], R[None, :]].ravel() for R in steps] + [np.zeros(0, np.int64)])
+    ch.update_ptr = np.concatenate([[0], np.cumsum([R.size * R.size for R in steps])]).astype(np.int64)
+    return ch
+
+
+class Chains(list):
+    """The `Chain` s of one structure (a list), with their programs concatenated for one call of the compiled
+    kernel (made once, on first use)."""
+
+    def packed(self):
+        """(at, the concatenated arrays) of `chain_kernel.solve_chains`."""
+        if getattr(self, "_packed", None) is None:
+            names = ("i", "j", "K", "M", "C", "G", "v", "ptr", "below", "diag", "lower", "upper", "update",
+                     "update_ptr")
+            cat = {k: np.concatenate([getattr(c, k) for c in self]) for k in names}
+            at = np.zeros((len(self) + 1, 4), np.int64)
+            at[1:] = np.cumsum([(c.size, c.i.size, c.below.size, c.update.size) for c in self], axis=0)
+            slots = np.array([c.slot_count for c in self], np.int64)
+            self._packed = (at, *(cat[k] for k in names[:9]), slots, *(cat[k] for k in names[9:]))
+        return self._packed
 
 
 def _dropped(A):
@@ -106,13 +152,13 @@ def minimum_degree(pattern):
     return np.array(order, int), later
 
 
-def chains(K, M, C, G, V) -> list[Chain]:
+def chains(K, M, C, G, V) -> Chains:
     """The `Chain` s of S = K − ω² M + iω (C + Ω G) that V touches (sparse n × n matrices, V (n,))."""
     mats = [_dropped(A) for A in (K, M, C, G)]
     pattern = sp.csr_matrix(sum(abs(A) for A in mats))
     count, label = connected_components(pattern, directed=False)
     V = np.asarray(V, float)
-    out = []
+    out = Chains()
     for c in np.unique(label[V != 0]):
         idx = np.flatnonzero(label == c)
         order, later = minimum_degree(pattern[idx][:, idx])
@@ -128,33 +174,59 @@ def chains(K, M, C, G, V) -> list[Chain]:
             filled[b, k] = filled[k, b] = True
             filled[np.ix_(b, b)] = True
         filled[local.row, local.col] = False
-        out.append(Chain(rows, local.row.astype(np.int64), local.col.astype(np.int64), *vals, V[rows].copy(),
-                         ptr, np.concatenate(below).astype(np.int64) if below else np.zeros(0, np.int64),
-                         np.array(np.nonzero(filled), np.int64)))
+        out.append(_with_program(Chain(
+            rows, local.row.astype(np.int64), local.col.astype(np.int64), *vals, V[rows].copy(), ptr,
+            np.concatenate(below).astype(np.int64) if below else np.zeros(0, np.int64),
+            np.array(np.nonzero(filled), np.int64))))
     return out
 
 
 def _eliminate(ch: Chain, w, omega):
-    """x (N, m) of the batch by the static elimination, vectorised over the batch (numpy)."""
+    """x (N, m) of the batch by the static elimination on the chain's program (its L + U slots), vectorised over
+    the batch (numpy; the batch innermost: each step's slots are contiguous rows), and the failed solves (N,)."""
     N, m = w.size, ch.size
-    vals = ch.K - (w * w)[:, None] * ch.M + (1j * w)[:, None] * (ch.C + omega[:, None] * ch.G)
-    A = np.zeros((N, m, m), complex)
-    A[:, ch.i, ch.j] = vals
-    y = np.broadcast_to(ch.v.astype(complex), (N, m)).copy()
+    vals = ch.K[:, None] - (w * w) * ch.M[:, None] + (1j * w) * (ch.C[:, None] + omega * ch.G[:, None])
+    A = np.zeros((ch.slot_count, N), complex)
+    A[:ch.i.size] = vals
+    y = np.repeat(ch.v.astype(complex)[:, None], N, axis=1)
+    ptr, below, lower, upper, diag = ch.ptr, ch.below, ch.lower, ch.upper, ch.diag
     for k in range(m):
-        R = ch.below[ch.ptr[k]:ch.ptr[k + 1]]
-        if R.size:
-            lk = A[:, R, k] / A[:, k, k][:, None]
-            A[:, R[:, None], R[None, :]] -= lk[:, :, None] * A[:, k, R][:, None, :]
-            y[:, R] -= lk * y[:, k:k + 1]
+        a, b = ptr[k], ptr[k + 1]
+        if a < b:
+            lk = A[lower[a:b]] / A[diag[k]]
+            A[lower[a:b]] = lk
+            A[ch.update[ch.update_ptr[k]:ch.update_ptr[k + 1]]] -= (lk[:, None] * A[upper[a:b]][None]).reshape(-1, N)
+            y[below[a:b]] -= lk * y[k]
     for k in range(m - 1, -1, -1):
-        R = ch.below[ch.ptr[k]:ch.ptr[k + 1]]
-        acc = y[:, k] - np.einsum("nj,nj->n", A[:, k, R], y[:, R]) if R.size else y[:, k]
-        y[:, k] = acc / A[:, k, k]
-    r = np.zeros((N, m), complex)
-    np.add.at(r, (slice(None), ch.i), vals * y[:, ch.j])
-    ok = np.linalg.norm(r - ch.v, axis=1) <= RESIDUAL_TOLERANCE * np.linalg.norm(ch.v)
-    return y, ~(ok & np.all(np.isfinite(y), axis=1))
+        a, b = ptr[k], ptr[k + 1]
+        if a < b:
+            y[k] -= np.einsum("jn,jn->n", A[upper[a:b]], y[below[a:b]])
+        y[k] /= A[diag[k]]
+    r = np.zeros((m, N), complex)
+    np.add.at(r, ch.i, vals * y[ch.j])
+    ok = np.linalg.norm(r - ch.v[:, None], axis=0) <= RESIDUAL_TOLERANCE * np.linalg.norm(ch.v)
+    return y.T, ~(ok & np.all(np.isfinite(y), axis=0))
+
+
+def _eliminate_batches(ch: Chain, w, omega, batch):
+    """(x (N, m), the solves that failed) of one chain by `_eliminate`, ``batch`` solves at a time."""
+    x = np.empty((w.size, ch.size), complex)
+    bad = []
+    for a in range(0, w.size, batch):
+        x[a:a + batch], fail = _eliminate(ch, w[a:a + batch], omega[a:a + batch])
+        bad.extend(a + np.flatnonzero(fail))
+    return x, bad
+
+
+_WORK = threading.local()  # the compiled kernel's work arrays, per thread, kept (grown as needed)
+
+
+def _work(slots, m, lanes):
+    """Work arrays of the compiled kernel for chains up to ``slots`` slots and ``m`` DOFs (this thread's)."""
+    have = getattr(_WORK, "arrays", None)
+    if have is None or have[0].shape[1] < slots or have[1].shape[1] < m:
+        have = _WORK.arrays = (np.zeros((2, slots, lanes)), np.zeros((6, m, lanes)), np.zeros((5, lanes)))
+    return have
 
 
 def _kernel(solves):
@@ -175,20 +247,22 @@ def solve_chains(chain_list, w, omega, *, batch=256, solves=None):
     complex arrays, one per chain; every solve checked by its residual (`RESIDUAL_TOLERANCE`), the failures
     solved again by a sparse LU with partial pivoting. ``solves``: the run's (ω, Ω) pairs (chooses the kernel;
     default this call's). Returns (list, number of solves redone)."""
-    w = np.asarray(w, float).ravel()
-    omega = np.broadcast_to(np.asarray(omega, float), w.shape).ravel()
+    w = np.array(w, float).ravel()  # writable and contiguous: one specialisation of the compiled kernel
+    speeds = np.empty_like(w)
+    speeds[:] = np.asarray(omega, float).ravel() if np.ndim(omega) else omega
+    omega = speeds
     kernel = _kernel(w.size if solves is None else solves)
+    if kernel is not None and chain_list:
+        packed = (chain_list if isinstance(chain_list, Chains) else Chains(chain_list)).packed()
+        at = packed[0]
+        x_all = np.empty((w.size, int(at[-1, 0])), complex)
+        work = _work(int(packed[10].max()), int(np.diff(at[:, 0]).max()), kernel.LANES)
+        flags = kernel.solve_chains(*packed, w, omega, x_all, RESIDUAL_TOLERANCE, *work)
+        parts = [(x_all[:, at[c, 0]:at[c + 1, 0]], np.flatnonzero(flags[c])) for c in range(len(chain_list))]
+    else:
+        parts = [_eliminate_batches(ch, w, omega, batch) for ch in chain_list]
     out, redone = [], 0
-    for ch in chain_list:
-        x = np.empty((w.size, ch.size), complex)
-        if kernel is not None:
-            bad = np.flatnonzero(kernel.solve_chain(ch.i, ch.j, ch.K, ch.M, ch.C, ch.G, ch.v, ch.ptr, ch.below,
-                                                    ch.fill[0], ch.fill[1], w, omega, x, RESIDUAL_TOLERANCE))
-        else:
-            bad = []
-            for a in range(0, w.size, batch):
-                x[a:a + batch], fail = _eliminate(ch, w[a:a + batch], omega[a:a + batch])
-                bad.extend(a + np.flatnonzero(fail))
+    for ch, (x, bad) in zip(chain_list, parts):
         for n in bad:
             x[n] = spla.splu(ch.sparse(w[n], omega[n]), permc_spec="MMD_AT_PLUS_A").solve(ch.v.astype(complex))
         redone += len(bad)
