@@ -39,6 +39,12 @@ PROBE = ("import sys; from helixdyn.cli import main; code = main(sys.argv[1:]); 
          "print(*(m in sys.modules for m in ('dask', 'distributed', 'matplotlib')), file=sys.stderr)")
 
 
+def _commit_of(tree):
+    """The short commit of a git checkout ``tree`` (the folder's name when it is not one)."""
+    run = subprocess.run(["git", "-C", tree, "rev-parse", "--short", "HEAD"], capture_output=True, text=True)
+    return run.stdout.strip() if run.returncode == 0 else os.path.basename(os.path.abspath(tree))
+
+
 def _timed(cmd, env=None):
     """(wall, CPU) of one process; a refused run (its argv ends in the file `REFUSED`) must exit with 2."""
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
@@ -163,7 +169,7 @@ def main() -> None:
         print(f"{k}: {v:.3f}")
     out = {"date": f"{today:%Y-%m-%d %H:%M} UTC", "load": [round(load0[0], 2), round(load1[0], 2)],
            "machine": f"{platform.machine()}, {os.cpu_count()} CPUs", "repeat": a.repeat,
-           "baseline": os.path.basename(os.path.abspath(a.baseline)) if a.baseline else None,
+           "baseline": _commit_of(a.baseline) if a.baseline else None,
            "runs": {k: [{"wall_s": w, "cpu_s": c} for w, c in v] for k, v in runs.items()}, "ratios": ratios,
            "imports": [{"module": name, "cumulative_s": sec} for sec, name in profile[:10]], "imported": flags,
            "timeline": timeline, "overlap": overlap}
