@@ -246,8 +246,8 @@ def test_fe_without_the_extra_says_what_to_install(tmp_path):
     (blocker / "__init__.py").write_text("raise ModuleNotFoundError(\"No module named 'skfem'\", name='skfem')\n")
     env = {**os.environ, "PYTHONPATH": str(tmp_path), "HELIXDYN_CACHE": str(tmp_path / "cache")}
     one_line_error(run("ltca", "--compliance", "fe", "--no-figures", "--out", str(tmp_path), env=env),
-                   "--compliance", 'pip install "helixdyn[fe]"')
-    one_line_error(run("compliance", "build", env=env), 'pip install "helixdyn[fe]"')
+                   "--compliance", 'pip install "scikit-fem>=12.0"')
+    one_line_error(run("compliance", "build", env=env), 'pip install "scikit-fem>=12.0"')
 
 
 def test_fe_build_start_and_end_lines_one_shared_table_and_prompt_ctrl_c(tmp_path):

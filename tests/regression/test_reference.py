@@ -49,7 +49,7 @@ def test_same_quantities(reference, current):
                                    "textbook_spur_rotor.static"])
 def test_numbers_unchanged(reference, current, group):
     if "fe_" in group and not _have_fe():
-        pytest.skip("FE tables need scikit-fem (pip install helixdyn[fe])")
+        pytest.skip("FE tables need scikit-fem")
     keys = [k for k in reference if group in k]
     assert keys
     for key in keys:

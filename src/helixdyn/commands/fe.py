@@ -12,7 +12,7 @@ import queue as queue_module
 import sys
 import time
 
-FE_EXTRA = 'pip install "helixdyn[fe]"  (scikit-fem)'
+FE_INSTALL = 'pip install "scikit-fem>=12.0"  (a dependency of helixdyn missing from this environment)'
 
 
 def require_fe(field: str = "--compliance") -> None:
@@ -21,7 +21,7 @@ def require_fe(field: str = "--compliance") -> None:
     try:
         import skfem  # noqa: F401
     except ModuleNotFoundError:
-        raise InputError(field, f"the FE compliance needs the optional FE part: {FE_EXTRA}") from None
+        raise InputError(field, f"the FE compliance needs scikit-fem: {FE_INSTALL}") from None
 
 
 def _child(report, pair, gear, resolution, cache_dir) -> None:

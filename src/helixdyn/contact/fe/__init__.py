@@ -10,6 +10,6 @@ Modules, in the order the data flows:
 * `fe.compliance` — `FEFlankCompliance`, the runtime interface the LTCA uses (`fe_flank_compliance`);
 * `fe.halfspace` — the half-space diagnostic (not used by the LTCA).
 
-scikit-fem is needed to build tables (``pip install helixdyn[fe]``), not to use cached ones. Importing this
+scikit-fem (a dependency of helixdyn) is needed to build tables, not to use cached ones. Importing this
 package is light; nothing here is imported by ``import helixdyn``.
 """
