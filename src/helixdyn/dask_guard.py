@@ -76,13 +76,17 @@ def defer_dask() -> None:
 def netcdf_store_bytes(ds, encoding: dict | None = None) -> bytes:
     """`ds` (no dask-backed variables) as the bytes of a NetCDF4 file, built in memory through xarray's h5netcdf
     store: the same file as ``ds.to_netcdf(engine="h5netcdf", encoding=encoding)`` without importing
-    ``dask.distributed``."""
+    ``dask.distributed``, with h5netcdf's path lookups memoized (`helixdyn.lookup_memo`)."""
     import h5netcdf
     from xarray.backends import H5NetCDFStore
+
+    from .lookup_memo import memoized_lookups
     buffer = io.BytesIO()
-    store = H5NetCDFStore(h5netcdf.File(buffer, "w"), mode="w")
+    nc_file = h5netcdf.File(buffer, "w")
+    store = H5NetCDFStore(nc_file, mode="w")
     try:
-        ds.dump_to_store(store, encoding=encoding or {})
+        with memoized_lookups(nc_file):
+            ds.dump_to_store(store, encoding=encoding or {})
     finally:
         store.close()
     return buffer.getvalue()

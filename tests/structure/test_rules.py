@@ -20,7 +20,7 @@ from source_graph import SRC, find_cycle, functions, imports, sources
 LAYERS = {
     # 0 foundations: errors, checks, threads, atomic files, cache files
     "errors": 0, "lazy": 0, "threads": 0, "schema": 0, "folder_lock": 0, "lifeline": 0, "output": 0,
-    "cache_entry": 0, "dask_guard": 0, "kernel_choice": 0,
+    "cache_entry": 0, "dask_guard": 0, "lookup_memo": 0, "kernel_choice": 0,
     # 1-4 domain objects and their solvers
     "gear": 1, "measurement": 2, "contact": 2, "system": 3, "result_cache": 3, "deflection": 4,
     # 5-9 the case and what runs on it
