@@ -24,22 +24,16 @@ class _Memo:
     def __getitem__(self, key):
         if not isinstance(key, str):
             return self._file[key]
-        path = _absolute(key)
-        found = self._cache.get(path)
+        found = self._cache.get(key)  # h5netcdf spells each path one way: no normalising needed
         if found is None:
-            found = self._file[path]
+            found = self._file[key]
             if hasattr(found, "create_dataset"):  # a group: it must tell the memo when it changes
                 found = _Group(found, self._cache)
-            self._cache[path] = found
+            self._cache[key] = found
         return found
 
     def __getattr__(self, name):
         return getattr(self._file, name)
-
-
-def _absolute(path: str) -> str:
-    """'/a/b' for 'a/b', '/a/b/' and '/a//b'."""
-    return "/" + "/".join(part for part in path.split("/") if part)
 
 
 class _Group:
