@@ -18,6 +18,8 @@ gone) is a one-line `ClusterError`. Dask is an optional dependency (``pip instal
 """
 from __future__ import annotations
 
+import pickle
+
 from ..errors import HelixdynError, InputError
 from ..threads import usable_cores
 
@@ -227,12 +229,12 @@ def map_blocks(function, shared, tasks, *, workers=1, scheduler=None, progress=N
         # the shared objects enter as tasks of their own, not scattered data: the scheduler keeps each one's
         # recipe, so a worker lost with its copy is rebuilt on another worker, and every task may be retried
         held = [client.submit(_hold, obj, pure=False, retries=RETRIES) for obj in shared]
-        futures = [client.submit(function, held[i], *args, pure=False, retries=RETRIES) for i, args in tasks]
+        futures = [client.submit(_packed, function, held[i], *args, pure=False, retries=RETRIES) for i, args in tasks]
         index = {f.key: n for n, f in enumerate(futures)}
         out = [None] * total
         done = 0
         for fut in distributed.as_completed(futures, loop=client.loop):
-            out[index[fut.key]] = fut.result()
+            out[index[fut.key]] = pickle.loads(fut.result())
             done += 1
             if progress is not None:
                 progress(done, total)
@@ -253,6 +255,14 @@ def map_blocks(function, shared, tasks, *, workers=1, scheduler=None, progress=N
 
 #: times a task is run again after its worker was lost
 RETRIES = 3
+
+
+def _packed(function, obj, *args) -> bytes:
+    """``function(obj, *args)`` pickled in one piece. Dask would serialise a result's nested lists, dicts and
+    arrays element by element (a header and frames per array) and relay them through the scheduler: for a
+    sweep's 226 blocks of ~280 small arrays each, ~2 s of CPU per worker and ~6 s in the process that holds the
+    scheduler and the client, against ~1.5 ms a block to pickle and unpickle one bytes object (exact)."""
+    return pickle.dumps(function(obj, *args), protocol=pickle.HIGHEST_PROTOCOL)
 
 
 def _hold(obj):
