@@ -46,8 +46,10 @@ BLOCK_SPEEDS = 16  # speeds per task (a block of one torque)
 
 #: the most speeds one sweep takes (a grid is counted before it is made)
 MAX_SPEEDS = 100_000
-#: what the local workers' fork server imports before forking them (`parallel.connect`): the blocks' code
-SWEEP_PRELOAD = ("helixdyn.dynamics.sweep", "helixdyn.dynamics.base_receptance", "helixdyn.dynamics.nonlinear_sweep")
+#: what the local workers' fork server imports before forking them (`parallel.connect`): the blocks' code and the
+#: compiled chain kernel, loaded (`chain_start`)
+SWEEP_PRELOAD = ("helixdyn.dynamics.sweep", "helixdyn.dynamics.base_receptance", "helixdyn.dynamics.nonlinear_sweep",
+                 "helixdyn.dynamics.chain_start")
 
 
 def speed_grid(start, stop, step) -> np.ndarray:
