@@ -53,11 +53,11 @@ class SharedSweep:
     shared: set = field(default_factory=set)  # (torque index, slot) of the contexts solved from the base
     full: bool = False  # every context by the full sparse solve (the reference)
     run_pairs: int = 0  # (harmonic, speed) pairs of the whole run (chooses the chains' kernel)
+    kept_receptances: int | None = None  # harmonics of the run's receptances sent back (None: all)
     cache: dict = field(default_factory=dict, repr=False)  # per process: lookups and matrices (not pickled)
 
     def __getstate__(self):
         return {**self.__dict__, "cache": {}}
-    kept_receptances: int | None = None  # harmonics of the run's receptances sent back (None: all)
 
 
 def _same(a: TorqueContext, b: TorqueContext, base_a, base_b) -> bool:
