@@ -78,8 +78,9 @@ class BodyTerms:
         self.face_width = pair.face_width
         self._grid = np.linspace(-math.pi, math.pi, TABLE + 1)
         spread = root_chord / rf  # the root chord's angle: where the near field joins the half-plane sum
-        self._terms = self.kernel.table(TABLE, self.near_field_log, spread, own=True)
-        self._other = self.kernel.table(TABLE, self.near_field_log, spread, own=False)
+        # the terms' tables side by side, own tooth's then the other teeth's: one gather interpolates them all
+        self._tables = np.hstack([np.stack(self.kernel.table(TABLE, self.near_field_log, spread, own=own))
+                                  for own in (True, False)])
 
     def components(self, roll):
         """(radial, tangential) components of the unit contact force at transverse roll distance `roll`."""
@@ -99,9 +100,8 @@ class BodyTerms:
         x = (phi + math.pi) / step
         k = np.clip(np.floor(x).astype(int), 0, TABLE - 1)
         t = x - k
-        own = np.asarray(tooth_offset) == 0
-        terms = [np.where(own, (1 - t) * v[k] + t * v[k + 1], (1 - t) * w[k] + t * w[k + 1])
-                 for v, w in zip(self._terms, self._other)]
+        k = np.where(np.asarray(tooth_offset) == 0, k, k + (TABLE + 1))  # another tooth: the other teeth's table
+        terms = (1 - t) * self._tables[:, k] + t * self._tables[:, k + 1]
         s_i, c_i = self.components(roll_i)
         s_j, c_j = self.components(roll_j)
         value = self.kernel.combine(terms, s_i, c_i, s_j, c_j) * self.scale
