@@ -117,7 +117,7 @@ class PositionBuilder:
                 j0, k0 = geometry[0][0], geometry[1][0]
                 if not (np.array_equal(self.active[p], self.active[q])
                         and abs(self.path[p, j0, k0] - self.path[q, j0, k0]) < 1e-9 * self.pair.base_pitch
-                        and np.allclose(self.grid.share[p], self.grid.share[q], rtol=0.0, atol=1e-9)):
+                        and float(np.abs(self.grid.share[p] - self.grid.share[q]).max()) <= 1e-9):
                     geometry = None
         if geometry is None:
             geometry = self._geometry(p)
@@ -408,9 +408,25 @@ def mesh_quantities(pm: PositionModel, load, approach, force):
     """
     load = np.atleast_2d(load)
     k_m = np.empty(load.shape[0])
+    secant = _secants(pm.local, load)
     for t, f in enumerate(load):  # one small Cholesky solve per mesh force: the loaded set differs (λ_A + diag(u/F)
         on = (f > 0).nonzero()[0]  # is positive definite, λ being so); a run of points is sliced, not gathered
-        secant = 0.0 if pm.local is None else pm.local.approach(f)[on] / f[on]  # None: no local law
-        _, x = factor_and_solve(pm.flexibility, secant, on, int(on[0]), int(on[-1]) + 1, np.ones((on.size, 1)))
+        _, x = factor_and_solve(pm.flexibility, secant[t, on], on, int(on[0]), int(on[-1]) + 1, np.ones((on.size, 1)))
         k_m[t] = x.sum()  # compiled: compiled_solver._set_stiffness, the same to round-off (test_compiled_solver)
     return k_m, np.asarray(approach, float) - np.asarray(force, float) / k_m
+
+
+def _secants(local, load):
+    """u_i/F_i per mesh force and point (t, n), 0 where F_i = 0 or without a local law: the Palmgren law for every
+    force at once (u = a F^0.9 as `LocalContact.approach` computes it), the others force by force."""
+    secant = np.zeros(load.shape)
+    if local is None:
+        return secant
+    on = load > 0
+    if local.law == "palmgren":
+        u = load**0.9
+        u *= local.palmgren_coefficients()[0]
+    else:
+        u = np.array([local.approach(f) for f in load])
+    np.divide(u, load, out=secant, where=on)
+    return secant
