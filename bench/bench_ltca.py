@@ -17,7 +17,8 @@ Rows (targets on 2 cores, issue #13 / #11):
   --hunting: the hunting cycle of tests/data/hunting_23_57.toml (errors on both gears, 41952 positions x 3
       torques), estimate printed first, target 120 s (takes ~1-2 minutes);
   --thresholds: blocked against unblocked factorisation and chord against Newton steps by problem size (the
-      measurements behind ``BLOCK_THRESHOLD`` and ``CHORD_THRESHOLD`` in contact/solver.py).
+      measurements behind ``BLOCK_THRESHOLD`` and ``CHORD_THRESHOLD`` in contact/solver.py), on the rigid gear
+      body (``gear_body = "rigid"``: λ block diagonal by tooth pair, where the blocked path applies).
 ``--markdown`` prints the rows as the table of docs/ltca.md. Rows (a) to (d) are written, each with its floor (one
 ``cho_factor`` of the same n, timed interleaved, per solve) and its peer where one exists (quadprog on the pure
 QP, ``pip install -e ".[bench]"``), to bench/measurements/ltca/<UTC time>.json with the machine, the load, the
@@ -135,11 +136,13 @@ def cholesky_floor(n: int) -> str:
     return f"one `scipy.linalg.cho_factor` of n = {n}, 1 BLAS thread, timed interleaved"
 
 
-def position(case, slices, phase=0.37):
+def position(case, slices, phase=0.37, body=True):
+    """The problems of two neighbouring positions (the second warm-started from the first); ``body`` False: the
+    rigid gear body, whose λ is block diagonal by tooth pair (what the blocked factorisation needs)."""
     pair = case.pair
     grid = contact_grid(pair, np.array([(phase - 1 / 32) * pair.mesh_angle, phase * pair.mesh_angle]), slices)
     eps = separation(pair, grid, case.errors("short"))
-    comp = make_compliance(pair, case.ltca.model.compliance, case.ltca.model.face_coupling)
+    comp = make_compliance(pair, case.ltca.model.compliance, case.ltca.model.face_coupling, body=body)
     b = PositionBuilder(pair, grid, eps, comp, case.ltca.model.local_contact)
     return b.model(0), b.model(1)
 
@@ -342,12 +345,14 @@ def hunting():
 
 
 def thresholds(case, rounds):
-    """Blocked vs unblocked and chord vs Newton by size, cold solves at 1500 N m (one BLAS thread)."""
+    """Blocked vs unblocked and chord vs Newton by size, cold solves at 1500 N m (one BLAS thread), on the rigid
+    gear body: the elastic body couples every tooth pair, and `solve_contact` factorises per block only where λ is
+    block diagonal (otherwise every variant would be the unblocked one)."""
     force = mesh_force(case.pair, 1500.0)
     saved = solver_module.BLOCK_THRESHOLD, solver_module.CHORD_THRESHOLD
     try:
         for slices in (40, 80, 150, 220, 400):
-            _, pm = position(case, slices)
+            _, pm = position(case, slices, body=False)
             n = pm.separation.size
             variants = {"unblocked Newton": (10**9, 10**9), "blocked Newton": (0, 10**9),
                         "unblocked chord": (10**9, 0), "blocked chord": (0, 0)}

@@ -41,9 +41,10 @@ class ContactSolution:
         return self.load > 0
 
 
-# Measured with bench/bench_ltca.py --thresholds (one BLAS thread): factorising per block (tooth pair) pays from
-# about this many points; below it one factorisation of the whole active set is cheaper than several small ones
-# plus their bookkeeping (0.7-1.0x at ~55 points).
+# Measured with bench/bench_ltca.py --thresholds (one BLAS thread, the rigid gear body: λ block diagonal by tooth
+# pair, the only case where blocks are used): factorising per block (tooth pair) pays from about this many points
+# (0.57x at 219 points); below it one factorisation of the whole active set is cheaper than several small ones plus
+# their bookkeeping (1.18x at 59 points, 1.02x at 117).
 BLOCK_THRESHOLD = 120
 # Full Newton steps (a new factorisation every iteration: ~1.5 fewer iterations) below this many points in a
 # factorised block; above it the factor of λ + D is reused while the active set stays the same and the
