@@ -146,3 +146,39 @@ def test_curve_figures_redraw_one_figure_into_the_same_pictures_as_their_own_fig
         plt.close(own)
     assert not np.array_equal(shared[0], shared[1])  # the figure did change between the variables
     plt.close("all")
+
+
+def test_a_png_file_holds_the_pixels_of_savefig(ds, tmp_path):
+    """`figures.png.save_png`: a PNG file (read back by Pillow) with the RGB pixels that matplotlib's own
+    ``savefig`` writes for the same figure (opaque) and of about its size."""
+    from PIL import Image
+
+    from helixdyn.figures.png import save_png
+    from helixdyn.figures.style import style
+
+    with style():
+        fig = plots.plot_contact_pattern(ds)
+        fig.savefig(tmp_path / "savefig.png", dpi=110, pil_kwargs={"compress_level": 1})
+        save_png(fig, tmp_path / "own.png", 110)
+    plt.close(fig)
+    theirs = np.asarray(Image.open(tmp_path / "savefig.png"))
+    with Image.open(tmp_path / "own.png") as image:
+        assert image.mode == "RGB" and image.format == "PNG"
+        ours = np.asarray(image)
+    assert (theirs[..., 3] == 255).all()  # savefig's file is opaque: its RGB is the whole picture
+    assert np.array_equal(ours, theirs[..., :3])
+    assert 0.7 < (tmp_path / "own.png").stat().st_size / (tmp_path / "savefig.png").stat().st_size < 1.3
+
+
+def test_png_bytes_keep_every_pixel_of_a_random_image():
+    """The "Up" filter wraps modulo 256: random bytes (the worst case for it) come back exactly."""
+    import io
+
+    from PIL import Image
+
+    from helixdyn.figures.png import png_bytes
+
+    rgb = np.random.default_rng(3).integers(0, 256, size=(37, 53, 3), dtype=np.uint8)
+    assert np.array_equal(np.asarray(Image.open(io.BytesIO(png_bytes(rgb)))), rgb)
+    with pytest.raises(ValueError, match="rgb"):
+        png_bytes(rgb.astype(float))

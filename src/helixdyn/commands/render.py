@@ -23,9 +23,6 @@ from ..threads import usable_cores
 
 #: resolution of the PNG files [dots per inch]
 DPI = 110
-#: zlib level of the PNG files: level 1 writes a command's figures in about 0.6x the CPU time of matplotlib's
-#: default (level 6) for files about 10 % larger (bench/bench_cold_start.py, the figure rows)
-PNG_COMPRESSION = 1
 
 
 def _warm() -> None:
@@ -41,7 +38,7 @@ def _warm() -> None:
     use_style()  # this process only draws: the style is set here, and the main process never imports matplotlib
     import xarray  # noqa: F401  (the datasets arrive pickled)
 
-    from ..figures import ltca, system  # noqa: F401
+    from ..figures import ltca, png, system  # noqa: F401
 
     # no warm-up drawing: a first figure costs what the next ones do (matplotlib 3.11, measured on the ltca
     # figures), and a small one drawn here only cost 0.1 s of CPU and delayed the worker's readiness as much
@@ -56,6 +53,8 @@ def _render(plot: str, args: tuple, kwargs: dict, path, dpi: int):
 
     import matplotlib.pyplot as plt
 
+    from ..figures.png import save_png
+
     module, function = plot.split(".")
     made = getattr(importlib.import_module(f"helixdyn.figures.{module}"), function)(*args, **kwargs)
     figures = made if inspect.isgenerator(made) else iter([made])
@@ -63,8 +62,10 @@ def _render(plot: str, args: tuple, kwargs: dict, path, dpi: int):
     try:
         for where in [path] if isinstance(path, str) else path:
             fig = next(figures)
-            options = {"pil_kwargs": {"compress_level": PNG_COMPRESSION}} if str(where).endswith(".png") else {}
-            fig.savefig(where, dpi=dpi, **options)
+            if str(where).endswith(".png"):
+                save_png(fig, where, dpi)
+            else:
+                fig.savefig(where, dpi=dpi)
     finally:
         if fig is not None:
             plt.close(fig)

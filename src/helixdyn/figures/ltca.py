@@ -112,17 +112,17 @@ def plot_curves(ds, variable: str, ax=None):
         ax.set_xlabel("pinion angle within the mesh period [deg]")
         ax.set_xlim(0, x[-1])
         ax.set_title(f"{what}\n{periods} mesh periods overlaid: median, band 5-95 % (normal direction)",
-                     fontsize=10)
+                     fontsize=10, y=1.0)
         if fig is not None:
             slow.set_xlabel("Pinion angle [deg]")
             slow.set_ylabel(f"mean per period\n[{label.split(' [')[-1]}")
-            slow.set_title("each mesh period's mean over the cycle", fontsize=9)
+            slow.set_title("each mesh period's mean over the cycle", fontsize=9, y=1.0)
             slow.set_xlim(deg[0], deg[-1])
             slow.grid(alpha=0.3)
     else:
         ax.set_xlabel("Pinion angle [deg]")
         ax.set_xlim(deg[0], deg[-1])
-        ax.set_title(_cycle_title(what, periods), fontsize=10)
+        ax.set_title(_cycle_title(what, periods), fontsize=10, y=1.0)
     if fig is not None:  # outside the axes: a legend never covers a curve
         ax.legend(fontsize=8, title="output torque", title_fontsize=8, loc="upper left",
                   bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
@@ -160,7 +160,7 @@ def _replace_curves(ax, ds, variable: str) -> None:
     for line, t in zip(ax.lines, ds.torque.values):  # one line per torque, in plot_curves' order
         line.set_data(*envelope(deg, ds[variable].sel(torque=t).values * scale, columns))
     ax.set_ylabel(label)
-    ax.set_title(_cycle_title(_what(ds, title), int(ds.attrs.get("mesh_periods", 1))), fontsize=10)
+    ax.set_title(_cycle_title(_what(ds, title), int(ds.attrs.get("mesh_periods", 1))), fontsize=10, y=1.0)
     ax.relim()
     ax.autoscale_view(scalex=False)
 
@@ -227,7 +227,7 @@ def plot_contact_pattern(ds, torque=None, variable: str = "load_intensity"):
         # light load light, heavy load dark, never loaded grey: a light-load panel on the common scale stays
         # readable (a map starting in black blacked it out)
         mesh = ax.pcolormesh(f_edges, r_edges, img, cmap=cmap, vmin=0, vmax=top, shading="flat")
-        ax.set_title(f"{t:g} N·m", fontsize=9)
+        ax.set_title(f"{t:g} N·m", fontsize=9, y=1.0)
         ax.set_facecolor("#dde3ea")
         # the same fixed ticks on every panel (computed once), labelled on the outer panels only
         ax.xaxis.set_major_locator(FixedLocator(ticks[0]))
@@ -310,7 +310,7 @@ def plot_face_load(ds):
     ax.legend(fontsize=7.5, title="K_Hβ with (without) the deflection" if coupled else "K_Hβ: largest over mean",
               title_fontsize=7.5, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
     ax.set_title(f"Face load distribution (cycle average) — {ds.attrs.get('case', '')}, errors: "
-                 f"{ds.attrs.get('error_set', '')}" + (f"\n{what}" if coupled else ""), fontsize=10)
+                 f"{ds.attrs.get('error_set', '')}" + (f"\n{what}" if coupled else ""), fontsize=10, y=1.0)
     return fig
 
 
@@ -345,5 +345,5 @@ def plot_separation(ds):
     ax.set_xlabel("face position [mm]")
     ax.set_ylabel("path of contact [mm]")
     ax.set_title(f"Initial separation on the plane of action (one mesh period), errors: {ds.attrs.get('error_set')}",
-                 fontsize=10)
+                 fontsize=10, y=1.0)
     return fig
