@@ -182,3 +182,20 @@ def test_png_bytes_keep_every_pixel_of_a_random_image():
     assert np.array_equal(np.asarray(Image.open(io.BytesIO(png_bytes(rgb)))), rgb)
     with pytest.raises(ValueError, match="rgb"):
         png_bytes(rgb.astype(float))
+
+
+def test_curve_pictures_are_the_pixels_of_each_variables_own_figure(ds):
+    """`curve_pictures` draws the x axis, the legend and the backgrounds once and only the rest again: each
+    picture is pixel for pixel the `plot_curves` figure of its variable drawn whole."""
+    from helixdyn.figures.style import style
+
+    variables = ["mesh_stiffness", "lste", "lcme"]
+    with style():  # the commands' style (a y axis of its own width per variable)
+        pictures = [p.copy() for p in plots.curve_pictures(ds, variables, dpi=110)]
+        for variable, picture in zip(variables, pictures, strict=True):
+            own = plots.plot_curves(ds, variable)
+            own.canvas.draw()
+            assert np.array_equal(picture, np.asarray(own.canvas.buffer_rgba())), variable
+            plt.close(own)
+    assert not np.array_equal(pictures[0], pictures[2])
+    assert plt.get_fignums() == []  # the generator closed its figure

@@ -210,14 +210,16 @@ def _model_overrides(args) -> dict:
 def _submit_figures(figures, out, ds, coupled: bool) -> None:
     """Queue the LTCA's figures (each gets only the variables it draws: less to pickle for the worker), the
     costliest first: the two drawing processes take the next one when free, so they finish together."""
+    from .render import DPI
+
     figures.submit(out, "contact_pattern.png", "ltca.plot_contact_pattern", ds[["load_intensity", "pinion_roll"]])
     face = ["face_load", "face_load_factor"]
     if coupled:
         figures.submit(out, "contact_pattern_uncoupled.png", "ltca.plot_contact_pattern",
                        ds[["load_intensity_uncoupled", "pinion_roll"]], variable="load_intensity_uncoupled")
         face += ["face_load_uncoupled", "face_load_factor_uncoupled", "system_misalignment"]
-    curves = ["mesh_stiffness", "lste", "lcme"]  # one figure redrawn for the three (`curve_figures`)
-    figures.submit(out, ("tvms.png", "lste.png", "lcme.png"), "ltca.curve_figures", ds[curves], curves)
+    curves = ["mesh_stiffness", "lste", "lcme"]  # one figure, only its changing parts redrawn (`curve_pictures`)
+    figures.submit(out, ("tvms.png", "lste.png", "lcme.png"), "ltca.curve_pictures", ds[curves], curves, DPI)
     figures.submit(out, "separation.png", "ltca.plot_separation", ds[["separation", "pinion_roll"]])
     figures.submit(out, "face_load.png", "ltca.plot_face_load", ds[face])
 

@@ -47,13 +47,15 @@ def _warm() -> None:
 
 def _render(plot: str, args: tuple, kwargs: dict, path, dpi: int):
     """Draw `plot` into `path`; a list of paths takes the figures of a plot function that yields one per path
-    (as `helixdyn.figures.ltca.curve_figures` does), each saved before the next is drawn."""
+    (as `helixdyn.figures.ltca.curve_figures` does), each saved before the next is drawn, or the RGBA pixel arrays
+    (`helixdyn.figures.ltca.curve_pictures`, written as PNG)."""
     import importlib
     import inspect
 
     import matplotlib.pyplot as plt
+    import numpy as np
 
-    from ..figures.png import save_png
+    from ..figures.png import png_bytes, save_png
 
     module, function = plot.split(".")
     made = getattr(importlib.import_module(f"helixdyn.figures.{module}"), function)(*args, **kwargs)
@@ -62,7 +64,11 @@ def _render(plot: str, args: tuple, kwargs: dict, path, dpi: int):
     try:
         for where in [path] if isinstance(path, str) else path:
             fig = next(figures)
-            if str(where).endswith(".png"):
+            if isinstance(fig, np.ndarray):  # a picture (`helixdyn.figures.ltca.curve_pictures`)
+                with open(where, "wb") as f:
+                    f.write(png_bytes(fig))
+                fig = None
+            elif str(where).endswith(".png"):
                 save_png(fig, where, dpi)
             else:
                 fig.savefig(where, dpi=dpi)
