@@ -170,18 +170,18 @@ def test_a_png_file_holds_the_pixels_of_savefig(ds, tmp_path):
     assert 0.7 < (tmp_path / "own.png").stat().st_size / (tmp_path / "savefig.png").stat().st_size < 1.3
 
 
-def test_png_bytes_keep_every_pixel_of_a_random_image():
+def test_encode_png_keep_every_pixel_of_a_random_image():
     """The "Up" filter wraps modulo 256: random bytes (the worst case for it) come back exactly."""
     import io
 
     from PIL import Image
 
-    from helixdyn.figures.png import png_bytes
+    from helixdyn.figures.png import encode_png
 
     rgb = np.random.default_rng(3).integers(0, 256, size=(37, 53, 3), dtype=np.uint8)
-    assert np.array_equal(np.asarray(Image.open(io.BytesIO(png_bytes(rgb)))), rgb)
+    assert np.array_equal(np.asarray(Image.open(io.BytesIO(encode_png(rgb)))), rgb)
     with pytest.raises(ValueError, match="rgb"):
-        png_bytes(rgb.astype(float))
+        encode_png(rgb.astype(float))
 
 
 def test_curve_pictures_are_the_pixels_of_each_variables_own_figure(ds):

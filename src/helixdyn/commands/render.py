@@ -55,7 +55,7 @@ def _render(plot: str, args: tuple, kwargs: dict, path, dpi: int):
     import matplotlib.pyplot as plt
     import numpy as np
 
-    from ..figures.png import png_bytes, save_png
+    from ..figures.png import encode_png, save_png
 
     module, function = plot.split(".")
     made = getattr(importlib.import_module(f"helixdyn.figures.{module}"), function)(*args, **kwargs)
@@ -66,7 +66,7 @@ def _render(plot: str, args: tuple, kwargs: dict, path, dpi: int):
             fig = next(figures)
             if isinstance(fig, np.ndarray):  # a picture (`helixdyn.figures.ltca.curve_pictures`)
                 with open(where, "wb") as f:
-                    f.write(png_bytes(fig))
+                    f.write(encode_png(fig))
                 fig = None
             elif str(where).endswith(".png"):
                 save_png(fig, where, dpi)

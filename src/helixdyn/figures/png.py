@@ -19,7 +19,7 @@ def _chunk(kind: bytes, data: bytes) -> bytes:
     return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data))
 
 
-def png_bytes(rgb: np.ndarray, software: str = "helixdyn") -> bytes:
+def encode_png(rgb: np.ndarray, software: str = "helixdyn") -> bytes:
     """The PNG file of an image.
 
     Parameters
@@ -50,7 +50,7 @@ def png_bytes(rgb: np.ndarray, software: str = "helixdyn") -> bytes:
 
 
 def save_png(fig, path, dpi: float) -> None:
-    """Draw `fig` at `dpi` on an Agg canvas and write it to `path` as PNG (`png_bytes`): the pixels of
+    """Draw `fig` at `dpi` on an Agg canvas and write it to `path` as PNG (`encode_png`): the pixels of
     ``fig.savefig(path, dpi=dpi)`` for a figure on an opaque face colour, with ``savefig.facecolor`` the figure's
     own and no ``bbox_inches`` (helixdyn's style)."""
     import matplotlib
@@ -61,7 +61,7 @@ def save_png(fig, path, dpi: float) -> None:
     try:
         fig.set_dpi(dpi)
         canvas.draw()
-        image = png_bytes(np.asarray(canvas.buffer_rgba()), f"helixdyn (matplotlib {matplotlib.__version__})")
+        image = encode_png(np.asarray(canvas.buffer_rgba()), f"helixdyn (matplotlib {matplotlib.__version__})")
     finally:
         fig.set_dpi(own)
     with open(path, "wb") as f:
