@@ -118,6 +118,16 @@ def test_a_long_cycle_overlays_its_mesh_periods_not_a_solid_block():
                               "mesh_stiffness")
     assert not short.axes[0].collections and len(short.axes) == 1  # a short cycle: the curve itself
     plt.close(short)
+    # the pictures of a banded cycle: each variable's own figure, drawn whole
+    variables = ["mesh_stiffness", "lcme"]
+    pictures = [p.copy() for p in plots.curve_pictures(long, variables, dpi=100)]
+    for variable, picture in zip(variables, pictures, strict=True):
+        own = plots.plot_curves(long, variable)
+        own.set_dpi(100)
+        own.canvas.draw()
+        assert np.array_equal(picture, np.asarray(own.canvas.buffer_rgba())), variable
+        plt.close(own)
+    assert plt.get_fignums() == []
 
 
 def test_contact_pattern_light_load_is_light():
