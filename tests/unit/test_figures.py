@@ -118,6 +118,16 @@ def test_a_long_cycle_overlays_its_mesh_periods_not_a_solid_block():
                               "mesh_stiffness")
     assert not short.axes[0].collections and len(short.axes) == 1  # a short cycle: the curve itself
     plt.close(short)
+    # the pictures of a banded cycle: each variable's own figure, drawn whole
+    variables = ["mesh_stiffness", "lcme"]
+    pictures = [p.copy() for p in plots.curve_pictures(long, variables, dpi=100)]
+    for variable, picture in zip(variables, pictures, strict=True):
+        own = plots.plot_curves(long, variable)
+        own.set_dpi(100)
+        own.canvas.draw()
+        assert np.array_equal(picture, np.asarray(own.canvas.buffer_rgba())), variable
+        plt.close(own)
+    assert plt.get_fignums() == []
 
 
 def test_contact_pattern_light_load_is_light():
@@ -146,3 +156,56 @@ def test_curve_figures_redraw_one_figure_into_the_same_pictures_as_their_own_fig
         plt.close(own)
     assert not np.array_equal(shared[0], shared[1])  # the figure did change between the variables
     plt.close("all")
+
+
+def test_a_png_file_holds_the_pixels_of_savefig(ds, tmp_path):
+    """`figures.png.save_png`: a PNG file (read back by Pillow) with the RGB pixels that matplotlib's own
+    ``savefig`` writes for the same figure (opaque) and of about its size."""
+    from PIL import Image
+
+    from helixdyn.figures.png import save_png
+    from helixdyn.figures.style import style
+
+    with style():
+        fig = plots.plot_contact_pattern(ds)
+        fig.savefig(tmp_path / "savefig.png", dpi=110, pil_kwargs={"compress_level": 1})
+        save_png(fig, tmp_path / "own.png", 110)
+    plt.close(fig)
+    theirs = np.asarray(Image.open(tmp_path / "savefig.png"))
+    with Image.open(tmp_path / "own.png") as image:
+        assert image.mode == "RGB" and image.format == "PNG"
+        ours = np.asarray(image)
+    assert (theirs[..., 3] == 255).all()  # savefig's file is opaque: its RGB is the whole picture
+    assert np.array_equal(ours, theirs[..., :3])
+    assert 0.7 < (tmp_path / "own.png").stat().st_size / (tmp_path / "savefig.png").stat().st_size < 1.3
+
+
+def test_encode_png_keep_every_pixel_of_a_random_image():
+    """The "Up" filter wraps modulo 256: random bytes (the worst case for it) come back exactly."""
+    import io
+
+    from PIL import Image
+
+    from helixdyn.figures.png import encode_png
+
+    rgb = np.random.default_rng(3).integers(0, 256, size=(37, 53, 3), dtype=np.uint8)
+    assert np.array_equal(np.asarray(Image.open(io.BytesIO(encode_png(rgb)))), rgb)
+    with pytest.raises(ValueError, match="rgb"):
+        encode_png(rgb.astype(float))
+
+
+def test_curve_pictures_are_the_pixels_of_each_variables_own_figure(ds):
+    """`curve_pictures` draws the x axis, the legend and the backgrounds once and only the rest again: each
+    picture is pixel for pixel the `plot_curves` figure of its variable drawn whole."""
+    from helixdyn.figures.style import style
+
+    variables = ["mesh_stiffness", "lste", "lcme"]
+    with style():  # the commands' style (a y axis of its own width per variable)
+        pictures = [p.copy() for p in plots.curve_pictures(ds, variables, dpi=110)]
+        for variable, picture in zip(variables, pictures, strict=True):
+            own = plots.plot_curves(ds, variable)
+            own.canvas.draw()
+            assert np.array_equal(picture, np.asarray(own.canvas.buffer_rgba())), variable
+            plt.close(own)
+    assert not np.array_equal(pictures[0], pictures[2])
+    assert plt.get_fignums() == []  # the generator closed its figure

@@ -112,17 +112,17 @@ def plot_curves(ds, variable: str, ax=None):
         ax.set_xlabel("pinion angle within the mesh period [deg]")
         ax.set_xlim(0, x[-1])
         ax.set_title(f"{what}\n{periods} mesh periods overlaid: median, band 5-95 % (normal direction)",
-                     fontsize=10)
+                     fontsize=10, y=1.0)
         if fig is not None:
             slow.set_xlabel("Pinion angle [deg]")
             slow.set_ylabel(f"mean per period\n[{label.split(' [')[-1]}")
-            slow.set_title("each mesh period's mean over the cycle", fontsize=9)
+            slow.set_title("each mesh period's mean over the cycle", fontsize=9, y=1.0)
             slow.set_xlim(deg[0], deg[-1])
             slow.grid(alpha=0.3)
     else:
         ax.set_xlabel("Pinion angle [deg]")
         ax.set_xlim(deg[0], deg[-1])
-        ax.set_title(_cycle_title(what, periods), fontsize=10)
+        ax.set_title(_cycle_title(what, periods), fontsize=10, y=1.0)
     if fig is not None:  # outside the axes: a legend never covers a curve
         ax.legend(fontsize=8, title="output torque", title_fontsize=8, loc="upper left",
                   bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
@@ -152,6 +152,56 @@ def curve_figures(ds, variables=("mesh_stiffness", "lste", "lcme")):
         yield fig
 
 
+def curve_pictures(ds, variables=("mesh_stiffness", "lste", "lcme"), dpi: float | None = None):
+    """The pictures of `curve_figures` drawn on an Agg canvas (a generator of RGBA pixel arrays, height × width
+    × 4) at `dpi` (default: the figure's): what stays from one variable to the next (the backgrounds, the x axis,
+    the legend) is drawn once and copied, and only the y axis, the curves, the spines and the title are drawn
+    again — the same pixels as each variable's own `plot_curves` figure (tested) in about 0.6x the drawing.
+    A banded cycle (`BANDED_PERIODS`) draws each figure whole. Each array is the canvas itself: write it before
+    asking for the next.
+
+    Yields
+    ------
+    numpy.ndarray
+    """
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    figures = curve_figures(ds, variables)
+    fig = next(figures)
+    dpi = fig.dpi if dpi is None else dpi
+    try:
+        fig.set_dpi(dpi)
+        canvas = FigureCanvasAgg(fig)
+        if _banded(ds):  # a new figure per variable: nothing to keep
+            canvas.draw()
+            yield np.asarray(canvas.buffer_rgba())
+            for fig in figures:
+                fig.set_dpi(dpi)
+                canvas = FigureCanvasAgg(fig)
+                canvas.draw()
+                yield np.asarray(canvas.buffer_rgba())
+            return
+        ax = fig.axes[0]
+        # what `_replace_curves` changes, in the order Axes.draw draws it (by z-order, stable); the rest is drawn
+        # before it (the x axis has the y axis' z-order and comes first; the legend is outside the axes)
+        changing = sorted([ax.yaxis, *ax.lines, *ax.spines.values(), ax.title], key=lambda a: a.get_zorder())
+        for a in changing:
+            a.set_animated(True)  # left out of canvas.draw(), which draws the background
+        canvas.draw()
+        background = canvas.copy_from_bbox(fig.bbox)
+        renderer = canvas.get_renderer()
+        while True:
+            for a in changing:
+                a.draw(renderer)
+            yield np.asarray(canvas.buffer_rgba())
+            if next(figures, None) is None:
+                return
+            canvas.restore_region(background)
+    finally:
+        figures.close()
+        _plt().close(fig)
+
+
 def _replace_curves(ax, ds, variable: str) -> None:
     """Redraw `plot_curves`' axes `ax` (not banded) with the curves, y label and title of `variable`."""
     label, scale, title = _VARS[variable]
@@ -160,7 +210,7 @@ def _replace_curves(ax, ds, variable: str) -> None:
     for line, t in zip(ax.lines, ds.torque.values):  # one line per torque, in plot_curves' order
         line.set_data(*envelope(deg, ds[variable].sel(torque=t).values * scale, columns))
     ax.set_ylabel(label)
-    ax.set_title(_cycle_title(_what(ds, title), int(ds.attrs.get("mesh_periods", 1))), fontsize=10)
+    ax.set_title(_cycle_title(_what(ds, title), int(ds.attrs.get("mesh_periods", 1))), fontsize=10, y=1.0)
     ax.relim()
     ax.autoscale_view(scalex=False)
 
@@ -227,7 +277,7 @@ def plot_contact_pattern(ds, torque=None, variable: str = "load_intensity"):
         # light load light, heavy load dark, never loaded grey: a light-load panel on the common scale stays
         # readable (a map starting in black blacked it out)
         mesh = ax.pcolormesh(f_edges, r_edges, img, cmap=cmap, vmin=0, vmax=top, shading="flat")
-        ax.set_title(f"{t:g} N·m", fontsize=9)
+        ax.set_title(f"{t:g} N·m", fontsize=9, y=1.0)
         ax.set_facecolor("#dde3ea")
         # the same fixed ticks on every panel (computed once), labelled on the outer panels only
         ax.xaxis.set_major_locator(FixedLocator(ticks[0]))
@@ -310,7 +360,7 @@ def plot_face_load(ds):
     ax.legend(fontsize=7.5, title="K_Hβ with (without) the deflection" if coupled else "K_Hβ: largest over mean",
               title_fontsize=7.5, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
     ax.set_title(f"Face load distribution (cycle average) — {ds.attrs.get('case', '')}, errors: "
-                 f"{ds.attrs.get('error_set', '')}" + (f"\n{what}" if coupled else ""), fontsize=10)
+                 f"{ds.attrs.get('error_set', '')}" + (f"\n{what}" if coupled else ""), fontsize=10, y=1.0)
     return fig
 
 
@@ -345,5 +395,5 @@ def plot_separation(ds):
     ax.set_xlabel("face position [mm]")
     ax.set_ylabel("path of contact [mm]")
     ax.set_title(f"Initial separation on the plane of action (one mesh period), errors: {ds.attrs.get('error_set')}",
-                 fontsize=10)
+                 fontsize=10, y=1.0)
     return fig
