@@ -13,7 +13,8 @@ projection of the free-DOF matrices; rigid modes carry no mesh deflection and no
 **Time integration.** Newmark average acceleration with the *whole* mesh force on the right-hand side: the
 effective matrix a₀M + γ/(βΔt) C + K_s is constant at a speed and inverted once; the state after a step is an
 affine map of the previous state plus a multiple of the single unknown W_{n+1} (the rank-one structure), so
-each step is one matrix–vector product and a scalar Newton iteration on δ_{n+1}:
+each step is one product of an m × 2m matrix (m reduced coordinates) and a scalar Newton iteration on δ_{n+1}
+(`nonlinear_step`; compiled with numba where installed, `nonlinear_compiled`):
 
     δ = δ_y − s_q W(δ, δ̇(δ)),   δ̇ = δ̇_y − s_v W,
 
@@ -36,6 +37,7 @@ import scipy.linalg as sla
 from ..errors import InputError
 from ..threads import single_blas_thread
 from .mesh_force import MeshForceTable
+from .nonlinear_step import mesh_law, period_kernel, step_map
 
 __all__ = ["ReducedSystem", "reduce_system", "sweep_direction", "integrate_speed", "repeat_period", "coarse_reduced",
            "STEPS_PER_MESH"]
@@ -109,56 +111,6 @@ def _reduce(op, steps_per_period, cutoff_Hz):
                          float(cutoff_Hz))
 
 
-def _solve_mesh(i, dy, dvy, sq, sv, c, table, linear, W):
-    """δ_{n+1} from δ = δ_y − s_q W, δ̇ = δ̇_y − s_v W and W = W_e(θ_i, δ) + c δ̇ while in contact.
-
-    In W the residual R(W) = W − f(W), f(W) = W_e(δ(W)) + c δ̇(W), is increasing (W_e non-decreasing in δ,
-    s_q, s_v > 0) and piecewise linear on the δ grid, so Newton from the previous step's W (``W``), kept inside
-    a bracket, ends in a few iterations. Returns (δ, δ̇, W, in contact).
-    """
-    if linear is not None:  # linear law k (δ − e) + c δ̇: one linear equation
-        k, e = linear
-        W = (k * (dy - e) + c * dvy) / (1.0 + k * sq + c * sv)
-        return dy - sq * W, dvy - sv * W, W, True
-    start, step, force, end_slope = table
-    s0 = start[i]
-    if dy <= s0:  # apart even without mesh force
-        return dy, dvy, 0.0, False
-    st = step[i]
-    row = force[i]
-    G = len(row)
-    lo, hi = -math.inf, math.inf
-    for _ in range(100):
-        d = dy - sq * W
-        x = (d - s0) / st
-        if x <= 0.0:
-            fw, sl, touch = 0.0, 0.0, False
-        else:
-            touch = True
-            if x >= G - 1:
-                sl = end_slope[i]
-                fw = row[G - 1] + sl * (d - s0 - (G - 1) * st)
-            else:
-                g = int(x)
-                f0 = row[g]
-                sl = (row[g + 1] - f0) / st
-                fw = f0 + (x - g) * st * sl
-            fw += c * (dvy - sv * W)
-        R = W - fw
-        if abs(R) <= 1e-9 * (abs(W) + 1e-3):
-            break
-        if R > 0:
-            hi = W
-        else:
-            lo = W
-        Wn = W - R / (1.0 + sl * sq + (c * sv if touch else 0.0))
-        if not lo < Wn < hi:
-            Wn = 0.5 * (lo + hi) if (lo > -math.inf and hi < math.inf) else (
-                hi - abs(R) - 1.0 if hi < math.inf else lo + abs(R) + 1.0)
-        W = Wn
-    return dy - sq * W, dvy - sv * W, W, touch
-
-
 NL_QUANTITIES = ("rms_dte", "peak_to_peak_dte", "mean_dte", "dynamic_factor", "max_mesh_force", "min_mesh_force",
                  "mesh_force_rms", "separation_fraction", "periods", "converged", "response_periods")
 SUBHARMONICS = 4  # longest response period looked for, in excitation periods
@@ -202,70 +154,37 @@ def repeat_period(history, tolerance, most=SUBHARMONICS):
     return 0
 
 
-def _step_map(red, omega, N):
-    """The state after one step as an affine map of the state and of the mesh force W_{n+1} (see the module doc):
-    (P, p, w, s_q, s_v) with [q1; v1; a1; δ_y; δ̇_y] = P x + p and x1 = y[:3m] + w W."""
-    m = red.K.shape[0]
-    V = red.V
-    h = red.period / omega / N
-    a0, a2, a3 = 4.0 / h ** 2, 4.0 / h, 1.0
-    C = red.C0 + omega * red.G
-    Kinv = np.linalg.inv(a0 * red.M + (2.0 / h) * C + red.K)
-    Aq, Av, Aa = Kinv @ (a0 * red.M + (2.0 / h) * C), Kinv @ (a2 * red.M + C), Kinv @ (a3 * red.M)
-    z, qF = Kinv @ V, Kinv @ red.F
-    I, Z = np.eye(m), np.zeros((m, m))
-    P = np.zeros((3 * m + 2, 3 * m))
-    P[:m] = np.hstack([Aq, Av, Aa])
-    Pa = a0 * (P[:m] - np.hstack([I, Z, Z])) - np.hstack([Z, a2 * I, a3 * I])
-    P[2 * m:3 * m] = Pa
-    P[m:2 * m] = np.hstack([Z, I, 0.5 * h * I]) + 0.5 * h * Pa
-    p = np.zeros(3 * m + 2)
-    p[:m], p[2 * m:3 * m], p[m:2 * m] = qF, a0 * qF, 0.5 * h * a0 * qF
-    w = np.zeros(3 * m)
-    w[:m], w[2 * m:], w[m:2 * m] = -z, -a0 * z, -0.5 * h * a0 * z
-    P[3 * m], P[3 * m + 1] = V @ P[:m], V @ P[m:2 * m]
-    p[3 * m], p[3 * m + 1] = V @ p[:m], V @ p[m:2 * m]
-    sq = float(V @ z)
-    return P, p, w, sq, float(0.5 * h * a0 * sq)
-
-
 def _mesh_law(red, table, linear):
-    """(force table as lists or Nones, per-step (k, e) of a linear law or None) for `_solve_mesh`."""
+    """The `nonlinear_step.MeshLaw` of a run: the force table, or with ``linear`` the linear law per step."""
     if linear == "tangent":
         kt, et = table.tangent(red.torque)
-        return (None, None, None, None), list(zip(kt.tolist(), et.tolist()))
+        return mesh_law(k=kt, e=et)
     if linear:
-        return (None, None, None, None), list(zip(red.k_linear.tolist(), red.error.tolist()))
+        return mesh_law(k=red.k_linear, e=red.error)
     if table.steps != red.error.size:
         raise InputError("steps_per_mesh", "the force table and the reduced system use different step grids")
-    return (table.start.tolist(), table.step.tolist(), table.force.tolist(), table.end_slope.tolist()), None
+    return mesh_law(table)
 
 
-def integrate_speed(red, law, x, W, rpm, *, tolerance=1e-4, min_periods=3, max_periods=300):
+def integrate_speed(red, law, x, W, rpm, *, tolerance=1e-4, min_periods=3, max_periods=300, kernel=None):
     """Whole excitation periods at one speed from the state ``x`` (and last mesh force ``W``) until δ repeats
     (`repeat_period`), at most ``max_periods``. Returns (statistics of `NL_QUANTITIES` over the repeating periods
     — over the last 2·SUBHARMONICS + 1 periods when the response did not become periodic —, end state, last W,
     acceleration RMS (n_b, 3), (δ, W) of the last period)."""
-    tab, lin = law
     N = red.error.size
     m = red.K.shape[0]
     keep = 2 * SUBHARMONICS + 1
     dbuf, wbuf = np.empty((keep, N)), np.empty((keep, N))
     tbuf, abuf = np.empty((keep, N), bool), np.empty((keep, N, m))
-    P, p, w, sq, sv = _step_map(red, rpm * 2 * np.pi / 60, N)
-    c_m = red.mesh_damping
+    s = step_map(red, rpm * 2 * np.pi / 60, N)
+    run = kernel or period_kernel(max_periods * N)
+    x = np.array(x, float)  # the caller's state is left as it was
+    W = float(W)
+    c_m = float(red.mesh_damping)
     periods, repeat = 0, 0
     while periods < max_periods:
         slot = periods % keep
-        deltas, forces, touch, accel = dbuf[slot], wbuf[slot], tbuf[slot], abuf[slot]
-        for j in range(N):
-            j1 = (j + 1) % N
-            y = P @ x
-            y += p
-            d, _, W, t = _solve_mesh(j1, float(y[3 * m]), float(y[3 * m + 1]), sq, sv, c_m, tab,
-                                     None if lin is None else lin[j1], W)
-            x = y[:3 * m] + w * W
-            deltas[j1], forces[j1], touch[j1], accel[j1] = d, W, t, x[2 * m:]
+        W, x = run(s, c_m, law, x, W, dbuf[slot], wbuf[slot], tbuf[slot], abuf[slot])
         periods += 1
         if periods >= min_periods:
             order = [(slot - i) % keep for i in range(min(periods, keep))][::-1]
@@ -339,7 +258,8 @@ def sweep_direction(red: ReducedSystem, table: MeshForceTable | None, speeds_rpm
     law = _mesh_law(red, table, linear)
     laws = [_mesh_law(r, t, linear) for r, t in coarse]
     x, W = initial_state(red), float(red.static_force)
-    kw = {"tolerance": tolerance, "min_periods": min_periods, "max_periods": max_periods}
+    kernel = period_kernel(speeds.size * (1 + len(coarse)) * min_periods * red.error.size)
+    kw = {"tolerance": tolerance, "min_periods": min_periods, "max_periods": max_periods, "kernel": kernel}
     with single_blas_thread():
         for si, rpm in enumerate(speeds):
             stats, x, W, acc_rms[si], last = integrate_speed(red, law, x, W, rpm, **kw)
