@@ -70,3 +70,36 @@ def test_unknown_loop_is_an_input_error(monkeypatch):
     monkeypatch.setenv("HELIXDYN_NONLINEAR_LOOP", "fast")
     with pytest.raises(InputError, match="HELIXDYN_NONLINEAR_LOOP"):
         st.period_kernel(0)
+
+
+WORKER_PROBE = """
+from helixdyn.dynamics.parallel import close, connect
+
+def loaded():
+    import sys
+    loop = sys.modules.get("helixdyn.dynamics.nonlinear_compiled")
+    return ("helixdyn.dynamics.nonlinear_sweep" in sys.modules, loop is not None and len(loop.run_period.signatures))
+
+if __name__ == "__main__":
+    from helixdyn.dynamics.sweep import NONLINEAR_PRELOAD
+    client, cluster = connect(2, preload=NONLINEAR_PRELOAD)
+    try:
+        print(sorted(client.run(loaded).values()))
+    finally:
+        close(client, cluster)
+"""
+
+
+def test_nonlinear_sweep_workers_start_with_the_loop_loaded(tmp_path):
+    """A nonlinear sweep's local workers fork from a server that loaded the compiled step loop
+    (`nonlinear_start`): before any task each has the tasks' module and the loop's machine code."""
+    pytest.importorskip("distributed")
+    import subprocess
+    import sys
+    if sys.platform == "win32":
+        pytest.skip("no fork server on Windows")
+    script = tmp_path / "probe.py"
+    script.write_text(WORKER_PROBE)
+    out = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stderr[-2000:]
+    assert out.stdout.strip() == "[(True, 1), (True, 1)]", out.stdout

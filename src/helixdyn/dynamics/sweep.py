@@ -50,6 +50,9 @@ MAX_SPEEDS = 100_000
 #: compiled chain kernel, loaded (`chain_start`)
 SWEEP_PRELOAD = ("helixdyn.dynamics.sweep", "helixdyn.dynamics.base_receptance", "helixdyn.dynamics.nonlinear_sweep",
                  "helixdyn.dynamics.chain_start")
+#: the same for the nonlinear mesh: its tasks' code and its compiled step loop, loaded (`nonlinear_start`; the
+#: linear sweep's modules and chain kernel are not needed there)
+NONLINEAR_PRELOAD = ("helixdyn.dynamics.nonlinear_sweep", "helixdyn.dynamics.nonlinear_start")
 
 
 def speed_grid(start, stop, step) -> np.ndarray:
@@ -193,7 +196,7 @@ def run_sweep(case, speeds_rpm=None, torques=None, errors="short", mesh="linear"
     es = case.errors(errors) if not hasattr(errors, "pinion") else errors
     # before any work: an unreachable scheduler fails at once; local workers fork with the blocks' code imported,
     # started in a thread while this process runs the LTCA and builds the contexts (`parallel.Connection`)
-    cluster = Connection(workers, scheduler, SWEEP_PRELOAD)
+    cluster = Connection(workers, scheduler, NONLINEAR_PRELOAD if mesh == "nonlinear" else SWEEP_PRELOAD)
     try:
         if mesh == "nonlinear":
             from .nonlinear_sweep import sweep_nonlinear
