@@ -1,8 +1,9 @@
 """Which implementation of a hot loop runs: the compiled one (numba, the ``fast`` extra) or numpy.
 
 Each such loop has an environment variable (``HELIXDYN_CONTACT_SOLVER``, ``HELIXDYN_CHAIN_SOLVER``,
-``HELIXDYN_NEWMARK_LOOP``, ``HELIXDYN_NONLINEAR_LOOP``) that takes ``auto`` (the default: compiled when the run is long enough to repay numba's
-load, and numba is installed), ``numpy`` or ``compiled`` (an error when numba is missing).
+``HELIXDYN_NEWMARK_LOOP``, ``HELIXDYN_NONLINEAR_LOOP``) that takes ``auto`` (the default: compiled when the run
+is long enough to repay numba's load, and numba is installed), ``numpy`` or ``compiled`` (an error when numba is
+missing).
 """
 from __future__ import annotations
 
