@@ -73,6 +73,7 @@ class MeshLaw:
 
     @property
     def linear(self) -> bool:
+        """Whether the law is linear (k, e given) rather than the force table."""
         return self.k.size > 0
 
     @functools.cached_property
