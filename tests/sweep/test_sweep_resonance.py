@@ -69,6 +69,34 @@ def test_find_peaks_parabola_refinement():
     assert p.size == 1 and p[0] == pytest.approx(47.3, abs=0.2)
 
 
+def test_prominent_maxima_are_scipys_peaks():
+    """`prominent_maxima` finds the indices of ``scipy.signal.find_peaks(y, prominence=p)``: random curves, random
+    walks, integer curves full of plateaus, NaN holes, and curves of 0-2 points."""
+    from scipy.signal import find_peaks as scipy_peaks
+    rng = np.random.default_rng(7)
+    for trial in range(800):
+        n = int(rng.integers(0, 50))
+        y = [rng.normal(size=n), np.cumsum(rng.normal(size=n)), rng.integers(0, 4, n).astype(float),
+             np.where(rng.random(n) < 0.15, np.nan, rng.integers(0, 5, n).astype(float))][trial % 4]
+        p = float(rng.choice([0.0, 0.5, 1.0, 2.5]))
+        np.testing.assert_array_equal(rz.local_maxima(y), scipy_peaks(y)[0])
+        np.testing.assert_array_equal(rz.prominent_maxima(y, p), scipy_peaks(y, prominence=p)[0])
+    y = np.array([0, 2, 2, 2, 1, 3, 3, 0, 1.0])  # plateaus: middle index rounded down
+    np.testing.assert_array_equal(rz.local_maxima(y), [2, 5])
+    np.testing.assert_allclose(rz.prominences(y, [2, 5]), [1.0, 3.0])
+
+
+def test_find_peaks_leaves_scipy_signal_unloaded():
+    """scipy.signal loads scipy.stats (about a second of a command's start): the sweep's peaks do without it."""
+    import subprocess
+    import sys
+    code = ("import sys, numpy as np; from helixdyn.dynamics import resonance as rz; "
+            "x = np.linspace(0, 10, 201); rz.peaks_with_errors(x, np.sin(x) ** 2, coarse=(np.sin(x) ** 2,) * 2); "
+            "print('scipy.signal' in sys.modules, 'scipy.stats' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
+    assert out == ["False", "False"]
+
+
 def test_main_mesh_resonances_at_predicted_speeds_heavy_load(case, ltca_short):
     """Fast subset of the Fig. 8 check: at 2500 N m the RMS DTE peaks within 3 % of the h = 1 crossings of
     the two branches with the largest mesh strain-energy share (speeds from the code, not hard-coded)."""
