@@ -116,6 +116,81 @@ NOW = {
 }
 
 
+#: the baseline's key -> the figures of bench/bench_pairs.py that pair it (several: the slowest of them per round,
+#: as the baseline gave one range for them) and the row of bench_pairs.py that measures them
+PAIRS = {
+    "ltca-figures": (("ltca-figures",), "cold-start"), "ltca-no-figures": (("ltca-no-figures",), "cold-start"),
+    "cold-figures-ratio": (("cold-figures-ratio",), "cold-start"), "cold-over-bare": (("cold-over-bare",),
+                                                                                       "cold-start"),
+    "cmd-long": (("cmd-long",), "long-term"), "ltca-long": (("ltca-long",), "ltca"),
+    "cmd-hunting": (("cmd-hunting",), "hunting"), "ltca-short": (("ltca-short",), "ltca"),
+    "cmd-coupled-ratio": (("cmd-coupled-ratio",), "coupled"),
+    "contact-default-warm": (("contact-default-warm-500", "contact-default-warm-1500"), "contact"),
+    "contact-default-cold": (("contact-default-cold-500", "contact-default-cold-1500"), "contact"),
+    "contact-fine-warm": (("contact-fine-warm-500", "contact-fine-warm-1500"), "contact"),
+    "contact-fine-cold": (("contact-fine-cold-500", "contact-fine-cold-1500"), "contact"),
+    "ltca-stalls": (("ltca-stalls",), "stalls"),
+    "hb-short-2500": (("hb-short-2500",), "hb"), "floquet-short-2500": (("floquet-short-2500",), "hb"),
+    "hb-long-2500": (("hb-long-2500",), "hb"), "hb-long-300": (("hb-long-300",), "hb"),
+    "floquet-long-300": (("floquet-long-300",), "hb"),
+    "newmark-step": (("newmark-step",), "newmark"), "newmark-loop": (("newmark-loop",), "newmark"),
+    "fig8": (("fig8",), "fig8"), "sweep-point": (("sweep-point",), "sweep-point"),
+    "sweep-point-pair-ratio": (("sweep-point-pair-ratio",), "sweep-point"),
+    "cmd-nonlinear": (("cmd-nonlinear",), "nonlinear"), "tolerance-2": (("tolerance-2",), "tolerance"),
+    "tolerance-1": (("tolerance-1",), "tolerance"), "cmd-design": (("cmd-design",), "design"),
+    "cmd-study": (("cmd-study",), "study"),
+}
+#: figures of the first pairs files (2026-12-21) under their names now
+_RENAMED = {"ltca-short-cpu": "ltca-short"}
+
+
+def pair_rows(d: dict) -> list[dict]:
+    """The rows of a bench/measurements/pairs/ file as dicts(name, scale, load, failed, runs={tree: [{figure:
+    dict(value, unit, clock, work)}]}); a file of the first format (one group of figures, ``runs`` at the top,
+    H as ``harmonics``) as one row ``figures``."""
+    if "rows" in d:
+        return d["rows"]
+    runs = {tree: [{_RENAMED.get(k, k): dict(value=v["value"], unit=v["unit"], clock="cpu",
+                                              work={"harmonics": v["harmonics"]} if "harmonics" in v else {})
+                    for k, v in r.items()} for r in rs] for tree, rs in d["runs"].items()}
+    return [dict(name="figures", scale="", load=d["load"], failed={}, runs=runs)]
+
+
+def paired(d: dict, keys, row_name: str) -> dict:
+    """The pair of figures `keys` in the pairs file `d`: dict(ratios (this / baseline per round), baseline, this
+    (medians), unit, noise (the ratios' spread), scale, load) or dict(missing=why)."""
+    rows = pair_rows(d)
+    row = next((r for r in rows if any(k in (r["runs"]["this"] or r["runs"]["baseline"] or [{}])[0] for k in keys)),
+               None)
+    if row is None:
+        failed = next((r for r in rows if r["name"] == row_name and r.get("failed")), None)
+        if failed is not None:
+            return dict(missing="failed in the " + " and the ".join(
+                "2026-12-20 tree" if t == "baseline" else "tree now" for t in failed["failed"]) + ": "
+                + "; ".join(failed["failed"].values())[-120:])
+        return dict(missing=f"not in `{d['file']}` (`python bench/bench_pairs.py --only {row_name}`)")
+    if row.get("failed"):
+        return dict(missing="failed in the " + " and the ".join(
+            "2026-12-20 tree" if t == "baseline" else "tree now" for t in row["failed"]) + ": "
+            + "; ".join(row["failed"].values())[-120:])
+    base, this = row["runs"]["baseline"], row["runs"]["this"]
+    for tree, rs in (("2026-12-20 tree", base), ("tree now", this)):
+        errors = [r[k].get("error", "failed") for r in rs for k in keys if k in r and r[k]["value"] is None]
+        if errors:
+            return dict(missing=f"failed in the {tree}: {errors[0][-120:]}")
+    works = [[{k: r[k].get("work", {}) for k in keys if k in r} for r in rs] for rs in (base, this)]
+    if works[0][0] != works[1][0]:
+        then = ", ".join(f"{k} {v}" for w in works[0][0].values() for k, v in w.items())
+        now = ", ".join(f"{k} {v}" for w in works[1][0].values() for k, v in w.items())
+        return dict(missing=f"not the same work ({then} then; {now} now)")
+    b = [max(r[k]["value"] for k in keys if k in r) for r in base]
+    t = [max(r[k]["value"] for k in keys if k in r) for r in this]
+    ratios = [y / x for x, y in zip(b, t)]
+    return dict(ratios=ratios, baseline=statistics.median(b), this=statistics.median(t),
+                unit=this[0][keys[0]]["unit"], noise=_rel(ratios) if len(ratios) > 1 else 0.0,
+                scale=row.get("scale", ""), load=row["load"], clock=this[0][keys[0]].get("clock", "cpu"))
+
+
 def verdict(base, now) -> str:
     """slower / faster beyond the noise of the run now, else within it."""
     if now.get("missing"):
@@ -138,11 +213,23 @@ def _value(v: float, unit: str) -> str:
     return f"{v:.3g} {unit}" if unit != "×" else f"{v:.3g}×"
 
 
+def _pair_cell(p) -> tuple[str, str]:
+    """(the paired ratio's cell, the paired verdict) of one baseline figure."""
+    if "missing" in p:
+        return "no pair: " + p["missing"].replace("|", "/"), "—"
+    r = p["ratios"]
+    rounds = f"{len(r)} round{'s' if len(r) > 1 else ''}"
+    cell = (f"{statistics.median(r):.2f} ({min(r):.2f}–{max(r):.2f}, {rounds}, {p['clock']}, load "
+            f"{p['load'][0]:g}–{p['load'][1]:g})")
+    return cell, pair_verdict(r, p["noise"])
+
+
 @table("benchmarks-regression")
 def regression() -> str:
     base = json.loads((MEASUREMENTS / "baseline" / "2026-12-20.json").read_text(encoding="utf-8"))
     src = {k: newest_measurements(k) for k in ("ltca", "dynamics", "commands", "cold_start", "workers")}
     src["floors"] = newest_measurements()
+    pairs_file = newest_measurements("pairs")
     path, _, commit = base["source"].partition(" at ")
     head = (f"The figures of {base['date']} read from `{path}` at {commit[:7]} by `python bench/extract_baseline.py` "
             "(`bench/measurements/baseline/2026-12-20.json`), each next to the same figure in the newest "
@@ -150,54 +237,88 @@ def regression() -> str:
             "the noise measured in the run now (the relative spread of its repeats or pairs; 0 where it ran once or "
             "its file records none). The loads "
             "differ: wall times at a load above 2 are up to several times their idle value; CPU times and ratios "
-            "measured in one run are the figures to compare.\n\n")
+            "measured in one run are the figures to compare.\n\n"
+            f"The paired columns are the verdict on the code: the same figure measured on this tree and on the tree "
+            f"of 2026-12-20 ({commit[:7]}) alternately in one run by `python bench/bench_pairs.py` "
+            f"(`{pairs_file['file']}`, {pairs_file['date']}, commit {pairs_file['commit']}), this / that per round, "
+            "median (range, rounds, clock, load during the row); slower (faster) when every round's ratio is above "
+            "(below) 1 and their median is beyond 1 by more than their spread ((max − min) / min of the rounds' "
+            "ratios; 0 for one round). A row without a pair says why.\n\n")
     lines = ["| figure (its row on 2026-12-20) | 2026-12-20 (load) | now (load, file) | now / then | noise now | "
-             "verdict |", "|---|---|---|---|---|---|"]
-    counts = {}
+             "verdict | paired: this / 2026-12-20 tree | paired verdict |", "|---|---|---|---|---|---|---|---|"]
+    counts, pair_counts = {}, {}
     for b in base["figures"]:
         now = NOW[b["key"]](src)
         v = verdict(b, now)
         counts[v] = counts.get(v, 0) + 1
+        keys, row_name = PAIRS[b["key"]]
+        cell, pv = _pair_cell(paired(pairs_file, keys, row_name))
+        kind = pv if pv != "—" else ("not the same work" if "not the same work" in cell else "no pair")
+        pair_counts[kind] = pair_counts.get(kind, 0) + 1
         then = _value(b["value"], b["unit"]) + (f" ({b['low']:g}–{b['high']:g})" if b["low"] != b["high"] else "")
         load = f"{now['load'][0]:g}–{now['load'][1]:g}"
         if now.get("failed") or now.get("missing"):
             lines.append(f"| {_figure(b)} | {then} {b['clock']} ({b['load']}) | {v.strip('*')} ({load}, "
-                         f"`{now['file']}`) | — | — | {v} |")
+                         f"`{now['file']}`) | — | — | {v} | {cell} | {pv} |")
             continue
         lines.append(f"| {_figure(b)} | {then} {b['clock']} ({b['load']}) | "
                      f"{_value(now['value'], b['unit'])} {now['clock']} ({load}, `{now['file']}`) | "
-                     f"{now['value'] / b['value']:.2f} | {100 * now['noise']:.0f} % | {v} |")
+                     f"{now['value'] / b['value']:.2f} | {100 * now['noise']:.0f} % | {v} | {cell} | {pv} |")
     summary = ", ".join(f"{k.strip('*')} {n}" for k, n in sorted(counts.items()))
-    return head + f"Of {len(base['figures'])} figures: {summary}.\n\n" + "\n".join(lines)
+    paired_summary = ", ".join(f"{k.strip('*')} {n}" for k, n in sorted(pair_counts.items()))
+    return (head + f"Of {len(base['figures'])} figures: against the figures of that day {summary}; paired "
+            f"{paired_summary}.\n\n" + "\n".join(lines))
 
 
 def pair_verdict(ratios, noise) -> str:
-    """slower / faster when every pair says so and their median is beyond the baseline tree's own spread."""
+    """slower / faster when every pair says so and their median is beyond 1 by more than `noise` (the spread of
+    the pairs' ratios)."""
     mid = statistics.median(ratios)
     if min(ratios) > 1 and mid > 1 + noise:
         return "**slower**"
     return "faster" if max(ratios) < 1 and mid < 1 / (1 + noise) else "within noise"
 
 
+def _work(runs, key) -> str:
+    w = runs[0][key].get("work", {}) if runs else {}
+    return ", ".join(f"{k} {v}" for k, v in w.items())
+
+
 @table("benchmarks-pairs")
 def pairs() -> str:
     d = newest_measurements("pairs")
-    base, this = d["runs"]["baseline"], d["runs"]["this"]
+    rows = pair_rows(d)
     head = (f"Measured {d['date']} by `python bench/bench_pairs.py` (`{d['file']}`): this tree ({d['commit']}) and the "
             f"tree of 2026-12-20 ({d['baseline'][:7]}, the one the baseline above is read from) alternately in fresh "
-            f"processes, {d['rounds']} rounds; 1-minute load {d['load'][0]:g} before and {d['load'][1]:g} after, "
-            f"{d['machine']}. CPU time on one BLAS thread, the best of a few calls per process. A figure is slower "
-            "(faster) when every pair says so and the pairs' median ratio is beyond the baseline tree's own spread "
-            "over its rounds.\n\n")
-    lines = ["| figure | 2026-12-20 tree | this tree | this / that, median (range) | spread of that tree | verdict |",
-             "|---|---|---|---|---|---|"]
-    for key in this[0]:
-        b, t = [r[key]["value"] for r in base], [r[key]["value"] for r in this]
-        unit, ratios = this[0][key]["unit"], [y / x for x, y in zip(b, t)]
-        hb, ht = base[0][key].get("harmonics"), this[0][key].get("harmonics")
-        noise = _rel(b)
-        v = pair_verdict(ratios, noise) if hb == ht else f"not the same work (H = {hb} then, {ht} now)"
-        lines.append(f"| {key}{f' (H = {ht})' if ht else ''} | {statistics.median(b):.3g} {unit} | "
-                     f"{statistics.median(t):.3g} {unit} | {statistics.median(ratios):.2f} ({min(ratios):.2f}–"
-                     f"{max(ratios):.2f}) | {100 * noise:.0f} % | {v} |")
+            f"processes; 1-minute load {d['load'][0]:g} before and {d['load'][1]:g} after, {d['machine']}. "
+            "In-process figures: CPU time on one BLAS thread, the best of a few calls per process; commands: CPU of "
+            "the process and every process under it. A figure is slower (faster) when every pair says so and the "
+            "pairs' median ratio is beyond 1 by more than the spread of the pairs' ratios; a figure whose work "
+            "differs between the trees (H, DOF, positions, ...) is not compared.\n\n")
+    lines = ["| row | figure | work then / now | 2026-12-20 tree | this tree | this / that, median (range) | rounds | "
+             "spread | verdict |", "|---|---|---|---|---|---|---|---|---|"]
+    for row in rows:
+        base, this = row["runs"]["baseline"], row["runs"]["this"]
+        name = row["name"] + (f" ({row['scale']})" if row.get("scale") else "")
+        for tree, message in row.get("failed", {}).items():
+            lines.append(f"| {name} | — | — | — | — | — | — | — | **failed in the "
+                         f"{'2026-12-20 tree' if tree == 'baseline' else 'tree now'}**: {message[-120:]} |")
+        if not base or not this:
+            continue
+        for key in this[0]:
+            b, t = [r[key]["value"] for r in base], [r[key]["value"] for r in this]
+            if None in b or None in t:
+                error = next(r[key].get("error", "") for r in base + this if r[key]["value"] is None)
+                tree = "2026-12-20 tree" if None in b else "tree now"
+                lines.append(f"| {name} | {key} | {_work(base, key) or '—'} | — | — | — | — | — | **failed in the "
+                             f"{tree}**: {error[-120:]} |")
+                continue
+            unit, ratios = this[0][key]["unit"], [y / x for x, y in zip(b, t)]
+            wb, wt = _work(base, key), _work(this, key)
+            noise = _rel(ratios) if len(ratios) > 1 else 0.0
+            v = pair_verdict(ratios, noise) if wb == wt else "not the same work"
+            work = wt if wb == wt else f"{wb} / {wt}"
+            lines.append(f"| {name} | {key} | {work or '—'} | {statistics.median(b):.3g} {unit} | "
+                         f"{statistics.median(t):.3g} {unit} | {statistics.median(ratios):.2f} ({min(ratios):.2f}–"
+                         f"{max(ratios):.2f}) | {len(ratios)} | {100 * noise:.0f} % | {v} |")
     return head + "\n".join(lines)

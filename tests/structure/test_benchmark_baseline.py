@@ -67,3 +67,37 @@ def test_a_pair_is_slower_only_when_every_round_is_and_beyond_the_spread():
     assert regression.pair_verdict([1.3, 0.98, 1.4], 0.1) == "within noise"  # one round says otherwise
     assert regression.pair_verdict([1.05, 1.06, 1.07], 0.1) == "within noise"  # inside the baseline's spread
     assert regression.pair_verdict([0.7, 0.8, 0.75], 0.1) == "faster"
+
+
+def test_every_baseline_figure_has_a_row_of_the_paired_run():
+    sys.path.insert(0, str(ROOT / "bench"))
+    import bench_pairs
+    keys = [f["key"] for f in json.loads(extract_baseline.OUT.read_text(encoding="utf-8"))["figures"]]
+    assert sorted(keys) == sorted(regression.PAIRS)
+    assert {row for _, row in regression.PAIRS.values()} <= set(bench_pairs.ROWS)
+
+
+def _pairs_file(base, this, work_then=None, work_now=None, failed=None):
+    def runs(values, work):
+        return [{"hb-long-300": dict(value=v, unit="ms", clock="cpu", work=work or {})} for v in values]
+    return dict(file="pairs.json", rows=[dict(name="hb", scale="", load=[1.0, 1.2], failed=failed or {},
+                                              runs={"baseline": runs(base, work_then), "this": runs(this, work_now)})])
+
+
+def test_a_paired_figure_is_this_tree_over_that_one_per_round():
+    p = regression.paired(_pairs_file([100, 110, 90], [130, 140, 120]), ("hb-long-300",), "hb")
+    assert p["ratios"] == [1.3, 140 / 110, 120 / 90]
+    assert regression._pair_cell(p)[1] == "**slower**"
+    p = regression.paired(_pairs_file([100, 100], [101, 130]), ("hb-long-300",), "hb")
+    assert regression._pair_cell(p)[1] == "within noise"  # 1.155 median, but a spread of 29 %
+
+
+def test_a_pair_of_different_work_or_a_failed_tree_is_no_pair():
+    p = regression.paired(_pairs_file([1], [2], {"harmonics": 399}, {"harmonics": 798}), ("hb-long-300",), "hb")
+    assert "not the same work" in p["missing"] and "399" in p["missing"] and "798" in p["missing"]
+    p = regression.paired(_pairs_file([], [2], failed={"baseline": "no module named x"}), ("hb-long-300",), "hb")
+    assert p["missing"].startswith("failed in the 2026-12-20 tree") and "no module named x" in p["missing"]
+    p = regression.paired(_pairs_file([1], [2]), ("fig8",), "fig8")
+    assert p["missing"].startswith("not in `pairs.json`")
+    p = regression.paired(_pairs_file([None], [2]), ("hb-long-300",), "hb")
+    assert p["missing"].startswith("failed in the 2026-12-20 tree")
