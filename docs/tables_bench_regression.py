@@ -140,8 +140,15 @@ PAIRS = {
     "tolerance-1": (("tolerance-1",), "tolerance"), "cmd-design": (("cmd-design",), "design"),
     "cmd-study": (("cmd-study",), "study"),
 }
+#: what a figure's work records that is the code's doing, not the problem's size (compared figures may differ in it)
+NOT_WORK = {"iterations"}
 #: figures of the first pairs files (2026-12-21) under their names now
 _RENAMED = {"ltca-short-cpu": "ltca-short"}
+
+
+def _size(figure: dict) -> dict:
+    """The work of a paired figure that must be the same in both trees (H, DOF, positions, ...)."""
+    return {k: v for k, v in figure.get("work", {}).items() if k not in NOT_WORK}
 
 
 def pair_rows(d: dict) -> list[dict]:
@@ -178,7 +185,7 @@ def paired(d: dict, keys, row_name: str) -> dict:
         errors = [r[k].get("error", "failed") for r in rs for k in keys if k in r and r[k]["value"] is None]
         if errors:
             return dict(missing=f"failed in the {tree}: {errors[0][-120:]}")
-    works = [[{k: r[k].get("work", {}) for k in keys if k in r} for r in rs] for rs in (base, this)]
+    works = [[{k: _size(r[k]) for k in keys if k in r} for r in rs] for rs in (base, this)]
     if works[0][0] != works[1][0]:
         then = ", ".join(f"{k} {v}" for w in works[0][0].values() for k, v in w.items())
         now = ", ".join(f"{k} {v}" for w in works[1][0].values() for k, v in w.items())
@@ -280,7 +287,7 @@ def pair_verdict(ratios, noise) -> str:
 
 
 def _work(runs, key) -> str:
-    w = runs[0][key].get("work", {}) if runs else {}
+    w = _size(runs[0][key]) if runs else {}
     return ", ".join(f"{k} {v}" for k, v in w.items())
 
 

@@ -101,3 +101,6 @@ def test_a_pair_of_different_work_or_a_failed_tree_is_no_pair():
     assert p["missing"].startswith("not in `pairs.json`")
     p = regression.paired(_pairs_file([None], [2]), ("hb-long-300",), "hb")
     assert p["missing"].startswith("failed in the 2026-12-20 tree")
+    p = regression.paired(_pairs_file([1], [2], {"n": 58, "iterations": 6}, {"n": 58, "iterations": 4}),
+                          ("hb-long-300",), "hb")
+    assert p["ratios"] == [2.0]  # fewer iterations is the code's doing, the same problem
