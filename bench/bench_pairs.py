@@ -17,7 +17,8 @@ Rows (``--only`` picks some; the cheap ones run ``--rounds`` rounds, the long on
 Where a row runs less than its benchmark (fewer speeds, samples or candidates: the same work per unit), its
 ``scale`` says so. Every figure records the work both trees did (H, DOF, positions, ...). The whole default run
 takes about 25 CPU-minutes (~15 min wall on an idle 2-core machine). Written to
-bench/measurements/pairs/<UTC time>.json (after each row, so a run stopped keeps its rows) and rendered by
+bench/measurements/pairs/<UTC time>.json (after each row, so a run stopped keeps its rows; ``--out`` an existing
+file of the same baseline runs the rows picked again and keeps the others) and rendered by
 ``python docs/doctables.py --write benchmarks-pairs benchmarks-regression``.
 """
 from __future__ import annotations
@@ -26,6 +27,7 @@ import argparse
 import json
 import os
 import shutil
+import signal
 import subprocess
 import sys
 import tempfile
@@ -176,12 +178,20 @@ def main(argv=None):
     ap.add_argument("--only", nargs="+", choices=sorted(ROWS), help=f"these rows (default: {' '.join(DEFAULT)})")
     ap.add_argument("--rounds", type=int, default=3, help="rounds of the cheap rows (default %(default)s)")
     ap.add_argument("--long-rounds", type=int, default=2, help="rounds of the long rows (default %(default)s)")
-    ap.add_argument("--out", default=None)
+    ap.add_argument("--out", type=Path, default=None,
+                    help="the file to write (default bench/measurements/pairs/<UTC time>.json); an existing one "
+                         "of the same baseline keeps its rows but those run again")
     args = ap.parse_args(argv)
+    signal.signal(signal.SIGTERM, lambda *_: sys.exit("stopped"))  # the temporary worktree is removed on the way
     load0 = os.getloadavg()[0]
     sys.path.insert(0, str(ROOT / "bench"))
-    rows = []
-    out = None
+    rows, out = [], args.out
+    if out is not None and out.exists():
+        kept = json.loads(out.read_text(encoding="utf-8"))
+        if kept.get("baseline") != args.baseline or "rows" not in kept:
+            sys.exit(f"{out} holds pairs against {kept.get('baseline')}, not {args.baseline}")
+        rows = [r for r in kept["rows"] if r["name"] not in (args.only or DEFAULT)]
+        load0 = kept["load"][0]  # the load when the file was begun
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
         base = tmp / "base"
@@ -210,8 +220,7 @@ def main(argv=None):
                               flush=True)
                 rows.append(dict(name=name, what=what, scale=scale, rounds=rounds, runs=runs, failed=failed,
                                  load=[round(row_load0, 2), round(os.getloadavg()[0], 2)]))
-                out = write_measurements("pairs", dict(load0=load0, baseline=args.baseline, rows=rows), args.out
-                                         if args.out else out)
+                out = write_measurements("pairs", dict(load0=load0, baseline=args.baseline, rows=rows), out)
         finally:
             subprocess.run(["git", "worktree", "remove", "--force", str(base)], cwd=ROOT, check=False)
     print(f"wrote {out}")
