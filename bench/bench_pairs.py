@@ -215,7 +215,8 @@ def main(argv=None):
                             failed[tree_name] = str(error)[-300:]
                             print(f"{name} round {i + 1} {tree_name}: FAILED {failed[tree_name]}", flush=True)
                             continue
-                        brief = {k: round(v["value"], 4) for k, v in runs[tree_name][-1].items()}
+                        brief = {k: v["value"] if v["value"] is None else round(v["value"], 4)
+                                 for k, v in runs[tree_name][-1].items()}
                         print(f"{name} round {i + 1} {tree_name}: {brief} (load {os.getloadavg()[0]:.2f})",
                               flush=True)
                 rows.append(dict(name=name, what=what, scale=scale, rounds=rounds, runs=runs, failed=failed,
