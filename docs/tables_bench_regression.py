@@ -186,16 +186,18 @@ def paired(d: dict, keys, row_name: str) -> dict:
         if errors:
             return dict(missing=f"failed in the {tree}: {errors[0][-120:]}")
     works = [[{k: _size(r[k]) for k in keys if k in r} for r in rs] for rs in (base, this)]
+    differs = ""
     if works[0][0] != works[1][0]:
         then = ", ".join(f"{k} {v}" for w in works[0][0].values() for k, v in w.items())
         now = ", ".join(f"{k} {v}" for w in works[1][0].values() for k, v in w.items())
-        return dict(missing=f"not the same work ({then} then; {now} now)")
+        differs = f"{then} then; {now} now"
     b = [max(r[k]["value"] for k in keys if k in r) for r in base]
     t = [max(r[k]["value"] for k in keys if k in r) for r in this]
     ratios = [y / x for x, y in zip(b, t)]
     return dict(ratios=ratios, baseline=statistics.median(b), this=statistics.median(t),
                 unit=this[0][keys[0]]["unit"], noise=_rel(ratios) if len(ratios) > 1 else 0.0,
-                scale=row.get("scale", ""), load=row["load"], clock=this[0][keys[0]].get("clock", "cpu"))
+                scale=row.get("scale", ""), load=row["load"], clock=this[0][keys[0]].get("clock", "cpu"),
+                differs=differs)
 
 
 def verdict(base, now) -> str:
@@ -228,6 +230,8 @@ def _pair_cell(p) -> tuple[str, str]:
     rounds = f"{len(r)} round{'s' if len(r) > 1 else ''}"
     cell = (f"{statistics.median(r):.2f} ({min(r):.2f}–{max(r):.2f}, {rounds}, {p['clock']}, load "
             f"{p['load'][0]:g}–{p['load'][1]:g})")
+    if p.get("differs"):
+        return cell + f"; not the same work: {p['differs']}", "not the same work"
     return cell, pair_verdict(r, p["noise"])
 
 
@@ -250,7 +254,8 @@ def regression() -> str:
             f"(`{pairs_file['file']}`, {pairs_file['date']}, commit {pairs_file['commit']}), this / that per round, "
             "median (range, rounds, clock, load during the row); slower (faster) when every round's ratio is above "
             "(below) 1 and their median is beyond 1 by more than their spread ((max − min) / min of the rounds' "
-            "ratios; 0 for one round). A row without a pair says why.\n\n")
+            "ratios; 0 for one round); not compared where the two trees did different work (H, DOF, steps, ...: "
+            "both given). A row without a pair says why.\n\n")
     lines = ["| figure (its row on 2026-12-20) | 2026-12-20 (load) | now (load, file) | now / then | noise now | "
              "verdict | paired: this / 2026-12-20 tree | paired verdict |", "|---|---|---|---|---|---|---|---|"]
     counts, pair_counts = {}, {}
@@ -260,7 +265,7 @@ def regression() -> str:
         counts[v] = counts.get(v, 0) + 1
         keys, row_name = PAIRS[b["key"]]
         cell, pv = _pair_cell(paired(pairs_file, keys, row_name))
-        kind = pv if pv != "—" else ("not the same work" if "not the same work" in cell else "no pair")
+        kind = pv if pv != "—" else "no pair"
         pair_counts[kind] = pair_counts.get(kind, 0) + 1
         then = _value(b["value"], b["unit"]) + (f" ({b['low']:g}–{b['high']:g})" if b["low"] != b["high"] else "")
         load = f"{now['load'][0]:g}–{now['load'][1]:g}"

@@ -92,9 +92,10 @@ def test_a_paired_figure_is_this_tree_over_that_one_per_round():
     assert regression._pair_cell(p)[1] == "within noise"  # 1.155 median, but a spread of 29 %
 
 
-def test_a_pair_of_different_work_or_a_failed_tree_is_no_pair():
+def test_a_pair_of_different_work_is_not_compared_and_a_failed_tree_is_no_pair():
     p = regression.paired(_pairs_file([1], [2], {"harmonics": 399}, {"harmonics": 798}), ("hb-long-300",), "hb")
-    assert "not the same work" in p["missing"] and "399" in p["missing"] and "798" in p["missing"]
+    cell, v = regression._pair_cell(p)
+    assert v == "not the same work" and "399" in cell and "798" in cell
     p = regression.paired(_pairs_file([], [2], failed={"baseline": "no module named x"}), ("hb-long-300",), "hb")
     assert p["missing"].startswith("failed in the 2026-12-20 tree") and "no module named x" in p["missing"]
     p = regression.paired(_pairs_file([1], [2]), ("fig8",), "fig8")
