@@ -31,6 +31,7 @@ import signal
 import subprocess
 import sys
 import tempfile
+import time
 from pathlib import Path
 
 from extract_baseline import COMMIT
@@ -109,7 +110,6 @@ def _process(cmd, tree: Path, tmp: Path) -> dict:
     for every process waited for)."""
     import resource
     import threading
-    import time
 
     import psutil
     r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
@@ -203,7 +203,7 @@ def main(argv=None):
                 rounds = args.long_rounds if long else args.rounds
                 runs = {"baseline": [], "this": []}
                 failed = {}
-                row_load0 = os.getloadavg()[0]
+                row_load0, row_t0 = os.getloadavg()[0], time.perf_counter()
                 for i in range(rounds):
                     order = (("baseline", base), ("this", ROOT))
                     for tree_name, tree in order if i % 2 == 0 else order[::-1]:
@@ -220,7 +220,8 @@ def main(argv=None):
                         print(f"{name} round {i + 1} {tree_name}: {brief} (load {os.getloadavg()[0]:.2f})",
                               flush=True)
                 rows.append(dict(name=name, what=what, scale=scale, rounds=rounds, runs=runs, failed=failed,
-                                 load=[round(row_load0, 2), round(os.getloadavg()[0], 2)]))
+                                 load=[round(row_load0, 2), round(os.getloadavg()[0], 2)],
+                                 wall_s=round(time.perf_counter() - row_t0, 1)))
                 out = write_measurements("pairs", dict(load0=load0, baseline=args.baseline, rows=rows), out)
         finally:
             subprocess.run(["git", "worktree", "remove", "--force", str(base)], cwd=ROOT, check=False)
