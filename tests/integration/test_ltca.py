@@ -12,7 +12,8 @@ import pytest
 from helixdyn.contact.compliance import make_compliance, pair_flexibility
 from helixdyn.contact.grid import contact_grid, positions
 from helixdyn.contact.ltca import mesh_force
-from helixdyn.contact.positions import PositionModel, build_positions, mesh_quantities
+from helixdyn.contact.mesh_stiffness import mesh_quantities
+from helixdyn.contact.positions import PositionModel, build_positions
 from helixdyn.contact.solver import solve_contact
 from helixdyn.errors import InputError
 from helixdyn.gear.deviations import Component, ErrorSet

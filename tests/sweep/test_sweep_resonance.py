@@ -3,6 +3,7 @@ import numpy as np
 import pytest
 
 from helixdyn.dynamics import resonance as rz
+from helixdyn.dynamics.peaks import local_maxima, prominences, prominent_maxima
 from helixdyn.dynamics.sweep import run_sweep
 from helixdyn.system.modal import solve_modes
 
@@ -79,11 +80,11 @@ def test_prominent_maxima_are_scipys_peaks():
         y = [rng.normal(size=n), np.cumsum(rng.normal(size=n)), rng.integers(0, 4, n).astype(float),
              np.where(rng.random(n) < 0.15, np.nan, rng.integers(0, 5, n).astype(float))][trial % 4]
         p = float(rng.choice([0.0, 0.5, 1.0, 2.5]))
-        np.testing.assert_array_equal(rz.local_maxima(y), scipy_peaks(y)[0])
-        np.testing.assert_array_equal(rz.prominent_maxima(y, p), scipy_peaks(y, prominence=p)[0])
+        np.testing.assert_array_equal(local_maxima(y), scipy_peaks(y)[0])
+        np.testing.assert_array_equal(prominent_maxima(y, p), scipy_peaks(y, prominence=p)[0])
     y = np.array([0, 2, 2, 2, 1, 3, 3, 0, 1.0])  # plateaus: middle index rounded down
-    np.testing.assert_array_equal(rz.local_maxima(y), [2, 5])
-    np.testing.assert_allclose(rz.prominences(y, [2, 5]), [1.0, 3.0])
+    np.testing.assert_array_equal(local_maxima(y), [2, 5])
+    np.testing.assert_allclose(prominences(y, [2, 5]), [1.0, 3.0])
 
 
 def test_find_peaks_leaves_scipy_signal_unloaded():

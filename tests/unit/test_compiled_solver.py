@@ -12,8 +12,9 @@ import pytest
 
 from helixdyn.contact import solver
 from helixdyn.contact.local import LocalContact
+from helixdyn.contact.mesh_stiffness import mesh_quantities
 from helixdyn.contact.model import LtcaModel
-from helixdyn.contact.positions import PositionModel, mesh_quantities
+from helixdyn.contact.positions import PositionModel
 from helixdyn.contact.solver import compiled_kernel, solve_contact
 from helixdyn.errors import ConvergenceError, InputError
 

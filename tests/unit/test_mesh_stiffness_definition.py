@@ -1,4 +1,5 @@
-"""The LTCA's mesh stiffness k_m and LCME e_m (`positions.mesh_quantities`, docs/ltca.md "Mesh stiffness and LCME").
+"""The LTCA's mesh stiffness k_m and LCME e_m (`mesh_stiffness.mesh_quantities`, docs/ltca.md "Mesh stiffness
+and LCME").
 
 k_m = 1ᵀ (λ_A + diag(u_i/F_i))⁻¹ 1 over the loaded points A and e_m = ξ − P/k_m: Eq. 6, k_m (ξ − e_m) = P,
 holds exactly at every position; where λ does not couple the loaded points, or their initial separations are
@@ -13,8 +14,9 @@ import pytest
 
 from helixdyn.contact.local import LocalContact
 from helixdyn.contact.ltca import per_point_mesh_quantities, solve_ltca
+from helixdyn.contact.mesh_stiffness import mesh_quantities
 from helixdyn.contact.model import LtcaModel
-from helixdyn.contact.positions import PositionModel, mesh_quantities
+from helixdyn.contact.positions import PositionModel
 from helixdyn.gear.deviations import ErrorSet
 from helixdyn.gear.geometry import Gear, GearPair
 from helixdyn.tolerance import ToleranceModel, sample_error_sets

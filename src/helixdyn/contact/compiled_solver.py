@@ -4,7 +4,7 @@ The same primal–dual active-set iteration as `solver.solve_contact` (its docst
 stopping rules), written as loops over the points so that the interpreter is out of the loop: one call per
 position solves every torque — the water-filling start (`solver.rigid_guess`), the Newton iterations with the
 Palmgren local law, the clean-up of round-off loads, the secant stiffnesses F_i/(ξ − ε_i) that warm-start
-the next position and the mesh stiffness k_m of the loaded set (`positions.mesh_quantities`). The
+the next position and the mesh stiffness k_m of the loaded set (`mesh_stiffness.mesh_quantities`). The
 factorisation and the triangular solves are loops.
 Both paths take the same steps, so their loads agree to round-off (tests/unit/test_compiled_solver.py).
 
@@ -248,7 +248,7 @@ def _newton(lam, eps, coef, slope_coef, total_load, force, tolerance, max_iterat
 
 @njit(cache=True, fastmath=_FAST)
 def _set_stiffness(lam, coef, force):
-    """k_m = 1ᵀ (λ_A + diag(u_i/F_i))⁻¹ 1 over the loaded points A, u_i/F_i = a_i F_i^−0.1 (positions.mesh_quantities);
+    """k_m = 1ᵀ (λ_A + diag(u_i/F_i))⁻¹ 1 over the loaded points A, u_i/F_i = a_i F_i^−0.1 (mesh_quantities);
     NaN if that matrix is not positive definite."""
     n = force.size
     idx = np.empty(n, np.int64)

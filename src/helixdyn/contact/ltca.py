@@ -4,7 +4,7 @@
 file's defaults; `helixdyn.pipeline.run_ltca` is the entry that also couples it to the system's deflection)
 returns an `xarray.Dataset` with coordinates ``torque`` [N m] (output
 torque on the driven wheel) and ``pinion_angle`` [rad], and per torque and position the LSTE ξ, the TVMS k_m
-(paper Eq. 2 on the coupled compliance: the loaded points' secant stiffness, `positions.mesh_quantities`), the
+(paper Eq. 2 on the coupled compliance: the loaded points' secant stiffness, `mesh_stiffness.mesh_quantities`), the
 LCME e_m (from Eq. 6, e_m = ξ − P/k_m; Eq. 5 for uncoupled points), the load on every contact point and the
 contact pattern. All mesh quantities are along the contact normal (flank normal in the plane of action,
 inclined by β_b); the transverse line-of-action stiffness is k_m cos²β_b (``mesh_stiffness_transverse``).

@@ -4,8 +4,9 @@
 λ of paper Eq. 1, the initial separation ε and the local contact law — building λ once per phase of the mesh
 period when the compliance repeats from tooth to tooth. `solve_positions` solves every position for every mesh
 force in warm-start chains, on one process or on forked workers writing into shared memory, with BLAS held to
-one thread; `mesh_quantities` gives the mesh stiffness k_m and the LCME e_m from the solutions (the contact
-set's secant stiffness of docs/ltca.md, "Mesh stiffness and LCME": the paper's Eqs. 2 and 5 with the coupled λ).
+one thread; `mesh_stiffness.mesh_quantities` gives the mesh stiffness k_m and the LCME e_m from the solutions
+(the contact set's secant stiffness of docs/ltca.md, "Mesh stiffness and LCME": the paper's Eqs. 2 and 5 with the
+coupled λ).
 `ltca.solve_ltca` drives them.
 """
 from __future__ import annotations
@@ -19,6 +20,7 @@ from ..gear.geometry import GearPair
 from ..threads import single_blas_thread, usable_cores
 from .compliance import pair_flexibility
 from .local import LocalContact
+from .mesh_stiffness import mesh_quantities
 from .solver import (
     BLOCK_THRESHOLD,
     CHORD_THRESHOLD,
@@ -26,7 +28,6 @@ from .solver import (
     ContactSolution,
     check_complementarity,
     compiled_kernel,
-    factor_and_solve,
     rigid_guess,
     row_stiffness,
     solve_contact,
@@ -392,41 +393,3 @@ def _worker(task, p0, p1, slot, conn):
             pass
     finally:
         conn.close()
-
-
-def mesh_quantities(pm: PositionModel, load, approach, force):
-    """The mesh stiffness k_m and the LCME e_m of one position's solutions: the contact set's secant stiffness.
-
-    k_m = 1ᵀ (λ_A + diag(u_i/F_i))⁻¹ 1 over the loaded points A, each point's local law at its secant u_i/F_i,
-    and e_m = ξ − P/k_m, so that the paper's Eq. 6, k_m (ξ − e_m) = P, holds exactly. Since (λ_A +
-    diag(u/F)) F = ξ − ε on A, this is the paper's Eq. 2, Σ F_i/(ξ − ε_i), and Eq. 5 whenever λ does not couple
-    the loaded points or their ε_i are equal; with a coupled λ it stays bounded (the matrix is positive
-    definite), where a point's own secant F_i/(ξ − ε_i) is not (docs/ltca.md, "Mesh stiffness and LCME").
-
-    `pm`: the position's problem (λ, ε, local law); `load` (t, n): point loads F_i [N] per mesh force (0 off
-    contact); `approach` (t,): ξ [m]; `force` (t,): mesh forces P [N]. Returns (k_m [N/m], e_m [m]), each (t,).
-    """
-    load = np.atleast_2d(load)
-    k_m = np.empty(load.shape[0])
-    secant = _secants(pm.local, load)
-    for t, f in enumerate(load):  # one small Cholesky solve per mesh force: the loaded set differs (λ_A + diag(u/F)
-        on = (f > 0).nonzero()[0]  # is positive definite, λ being so); a run of points is sliced, not gathered
-        _, x = factor_and_solve(pm.flexibility, secant[t, on], on, int(on[0]), int(on[-1]) + 1, np.ones((on.size, 1)))
-        k_m[t] = x.sum()  # compiled: compiled_solver._set_stiffness, the same to round-off (test_compiled_solver)
-    return k_m, np.asarray(approach, float) - np.asarray(force, float) / k_m
-
-
-def _secants(local, load):
-    """u_i/F_i per mesh force and point (t, n), 0 where F_i = 0 or without a local law: the Palmgren law for every
-    force at once (u = a F^0.9 as `LocalContact.approach` computes it), the others force by force."""
-    secant = np.zeros(load.shape)
-    if local is None:
-        return secant
-    on = load > 0
-    if local.law == "palmgren":
-        u = load**0.9
-        u *= local.palmgren_coefficients()[0]
-    else:
-        u = np.array([local.approach(f) for f in load])
-    np.divide(u, load, out=secant, where=on)
-    return secant

@@ -3,7 +3,7 @@
 The paper's linear mesh (Eqs. 2, 5, 7) is W = k_m(θ)(δ − e_m(θ)) with the LTCA's k_m and e_m = ξ − P/k_m
 (Eq. 6), so that W = P at the loaded static approach δ = ξ(θ, P) (the LSTE). k_m is a *secant* stiffness:
 the stiffness 1ᵀ(λ_A + diag(u_i/F_i))⁻¹1 of the loaded points with each point's local law at its secant u_i/F_i
-(`contact.positions.mesh_quantities`; the paper's Σ F_i/(ξ − ε_i) for independent points). Small vibrations
+(`contact.mesh_stiffness.mesh_quantities`; the paper's Σ F_i/(ξ − ε_i) for independent points). Small vibrations
 about the loaded static state, however, see the *tangent* k_t(θ) = ∂W/∂δ of the LTCA's force–approach relation
 at the operating load, which is what the nonlinear mesh (`nonlinear`) reduces to for small vibrations (for
 yuan2018 within 1 % of RMS DTE wherever the mesh force stays within ±20 % of P; larger swings reach the curved
