@@ -109,11 +109,17 @@ def test_modal_damping_gives_each_mode_its_ratio():
     n = M.shape[0]
     A = np.block([[np.zeros((n, n)), np.eye(n)], [-np.linalg.solve(M, K), -np.linalg.solve(M, Cf)]])
     lam = sla.eigvals(A)
-    for f in r.frequencies:
-        w = 2 * math.pi * f
-        nearest = lam[np.argmin(np.abs(np.abs(lam) - w) + 1e9 * (lam.imag < 0))]
-        assert abs(nearest) == pytest.approx(w, rel=1e-6)
-        assert -nearest.real / abs(nearest) == pytest.approx(0.02, rel=1e-6)
+    lam = lam[lam.imag > 0]
+    # the lateral modes come in pairs of one frequency; where the 6 modes end inside a pair (its twin is not among
+    # them, so C leaves it undamped), the eigenvalues at that frequency are one at ζ = 0.02 and one at ζ = 0
+    f = np.asarray(r.frequencies)
+    for fi in f:
+        w = 2 * math.pi * fi
+        near = lam[np.abs(np.abs(lam) - w) < 1e-6 * w]
+        zeta = np.sort(-near.real / np.abs(near))
+        damped = int(np.sum(np.abs(f - fi) < 1e-6 * fi))  # the modes of r at this frequency
+        assert zeta.size >= damped and np.abs(zeta[-damped:] - 0.02).max() < 2e-8
+        assert np.abs(zeta[:-damped]).max(initial=0.0) < 1e-12
 
 
 def test_mesh_damping_enters_the_damping_matrix():

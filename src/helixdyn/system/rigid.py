@@ -72,6 +72,19 @@ def rigid_modes(model, mats) -> np.ndarray:
     if R.shape[1] == 0:
         return R
     Kx = mats.K_external
-    w, Q = eigh(R.T @ (Kx @ R), R.T @ R)
-    scale = max(float(np.max(np.abs(Kx.diagonal()), initial=0.0)), 1.0)
-    return R @ Q[:, w < 1e-12 * scale]
+    A = R.T @ (Kx @ R)
+    E = np.abs(R).T @ (abs(Kx) @ np.abs(R))  # the round-off of A's entries is eps × these
+    # each candidate scaled to unit energy first: the bearings (up to 10^15 N/m) and the mesh (10^8-10^9) then
+    # weigh alike, and the rigid combinations come out to round-off of their own size, whatever the contrast (a
+    # plain eigh of A keeps only eps × its largest entry: at 10^7 stiffer supports the gear train's rotation did
+    # work on balanced loads at 1e-8 of their size)
+    d = np.sqrt(np.abs(np.diag(A)))
+    d[d == 0.0] = 1.0
+    dd = d[:, None] * d[None, :]
+    w, Y = eigh(A / dd)
+    tol = max(1e-12, 100.0 * np.finfo(float).eps * float(np.max(np.sum(E / dd, axis=1))))  # a combination whose
+    X = Y[:, w < tol] / d[:, None]  # energy is within A's round-off strains nothing
+    if X.shape[1] == 0:
+        return R @ X
+    L = np.linalg.cholesky(X.T @ (R.T @ R) @ X)  # orthonormal columns, as before
+    return R @ np.linalg.solve(L, X.T).T
