@@ -26,7 +26,7 @@ def rigid_modes(model, mats) -> np.ndarray:
     only keeps the test free of the shafts'
     round-off, whatever the stiffness contrast.
     """
-    from scipy.linalg import eigh, null_space
+    from scipy.linalg import eigh, null_space, solve_triangular
     cand = []
     for s in model.shafts:
         pos = np.array([model.nodes[i].position for i in s.node_indices])
@@ -87,4 +87,4 @@ def rigid_modes(model, mats) -> np.ndarray:
     if X.shape[1] == 0:
         return R @ X
     L = np.linalg.cholesky(X.T @ (R.T @ R) @ X)  # orthonormal columns, as before
-    return R @ np.linalg.solve(L, X.T).T
+    return R @ solve_triangular(L, X.T, lower=True).T
