@@ -25,7 +25,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from bench_workers import _tree_run
+from timing import tree_run
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
@@ -56,7 +56,7 @@ ROWS = {
 
 
 def _timed(cmd, cwd) -> dict:
-    wall, cpu, code = _tree_run(cmd, cwd=cwd)
+    wall, cpu, code = tree_run(cmd, cwd=cwd)
     if code != 0:
         sys.exit(f"{' '.join(map(str, cmd))} failed with exit code {code}")
     return {"wall_s": wall, "cpu_s": cpu}

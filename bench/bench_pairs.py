@@ -35,7 +35,7 @@ import time
 from pathlib import Path
 
 from extract_baseline import COMMIT
-from timing import write_measurements
+from timing import tree_run, write_measurements
 
 ROOT = Path(__file__).resolve().parents[1]
 HUNTING = "tests/data/hunting_23_57.toml"
@@ -109,33 +109,11 @@ def _process(cmd, tree: Path, tmp: Path) -> dict:
     0.1 s (as bench/bench_workers.py does; misses the last 0.1 s of each) and the children's resource usage (exact
     for every process waited for)."""
     import resource
-    import threading
-
-    import psutil
     r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
     cache = Path(tempfile.mkdtemp(dir=tmp))
     env = {**os.environ, "PYTHONPATH": str(tree / "src"), "HELIXDYN_CACHE": str(cache)}
-    seen: dict[int, float] = {}
     with tempfile.TemporaryFile(dir=tmp) as err:
-        t = time.perf_counter()
-        proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=err, cwd=tree, env=env)
-        root, done = psutil.Process(proc.pid), threading.Event()
-
-        def sample():
-            while not done.is_set():
-                try:
-                    for p in [root, *root.children(recursive=True)]:
-                        times = p.cpu_times()
-                        seen[p.pid] = times.user + times.system
-                except psutil.Error:
-                    pass
-                done.wait(0.1)
-        watcher = threading.Thread(target=sample, daemon=True)
-        watcher.start()
-        code = proc.wait()
-        wall = time.perf_counter() - t
-        done.set()
-        watcher.join()
+        wall, sampled, code = tree_run(cmd, cwd=tree, env=env, stderr=err)
         err.seek(0)
         message = err.read().decode(errors="replace").strip().splitlines()
     r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
@@ -143,7 +121,7 @@ def _process(cmd, tree: Path, tmp: Path) -> dict:
     shutil.rmtree(cache, ignore_errors=True)
     if code != 0:
         raise RuntimeError(f"{' '.join(map(str, cmd[2:]))} exited with {code}: {message[-1] if message else ''}")
-    return dict(wall=wall, cpu=max(waited, sum(seen.values())))
+    return dict(wall=wall, cpu=max(waited, sampled))
 
 
 def run_row(name: str, tree: Path, tmp: Path) -> dict:

@@ -32,9 +32,9 @@ import shutil
 import subprocess
 import sys
 import tempfile
-import threading
-import time
 from pathlib import Path
+
+from timing import tree_run
 
 HERE = Path(__file__).resolve().parent
 
@@ -64,34 +64,6 @@ if __name__ == "__main__":
 """
 
 
-def _tree_run(cmd, cwd=None, env=None) -> tuple[float, float, int]:
-    """(wall [s], CPU [s] of the process tree, exit code) of `cmd`."""
-    import psutil
-    seen: dict[int, float] = {}
-    t = time.perf_counter()
-    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, cwd=cwd, env=env)
-    root = psutil.Process(proc.pid)
-    done = threading.Event()
-
-    def sample():
-        while not done.is_set():
-            try:
-                for p in [root, *root.children(recursive=True)]:
-                    with_times = p.cpu_times()
-                    seen[p.pid] = with_times.user + with_times.system
-            except psutil.Error:
-                pass
-            done.wait(0.1)
-
-    watcher = threading.Thread(target=sample, daemon=True)
-    watcher.start()
-    code = proc.wait()
-    wall = time.perf_counter() - t
-    done.set()
-    watcher.join()
-    return wall, sum(seen.values()), code
-
-
 def _start_row(method: str) -> dict:
     with tempfile.TemporaryDirectory() as tmp:
         script = Path(tmp) / "probe.py"
@@ -119,7 +91,7 @@ def _pairs(name: str, args: list, repeat: int, exe: str, tmp: str, default=False
             for tree, where in trees.items():
                 out = os.path.join(tmp, f"{name.split()[0]}-{tree}-{w}-{i}")
                 chosen = [] if w == "default" else ["--workers", str(w)]
-                wall, cpu, code = _tree_run([exe, *args, "--no-figures", *chosen, "--out", out], env=_tree_env(where))
+                wall, cpu, code = tree_run([exe, *args, "--no-figures", *chosen, "--out", out], env=_tree_env(where))
                 if code != 0:
                     sys.exit(f"{name} --workers {w} ({tree} tree) failed with exit code {code}")
                 run = {"wall_s": wall, "cpu_s": cpu}

@@ -26,14 +26,13 @@ value null and its error. The groups:
 import json
 import resource
 import statistics
-import subprocess
 import sys
 import time
 
 import numpy as np
 
 sys.path.insert(0, sys.argv[1] + "/src")
-from timing import best  # noqa: E402 (this script's folder, bench/)
+from timing import best, times_beside_busy_process  # noqa: E402 (this script's folder, bench/)
 
 from helixdyn.case import load_case  # noqa: E402
 from helixdyn.threads import single_blas_thread  # noqa: E402
@@ -114,17 +113,7 @@ def contact_group(case):
 
 def stalls_group(case):
     run_ltca(case)
-    busy = subprocess.Popen([sys.executable, "-c", "while True: pass"])
-    try:
-        time.sleep(0.3)
-        times = []
-        for _ in range(10):
-            t = time.perf_counter()
-            run_ltca(case)
-            times.append(time.perf_counter() - t)
-    finally:
-        busy.kill()
-        busy.wait()
+    times = times_beside_busy_process(lambda: run_ltca(case), 10)
     return {"ltca-stalls": fig(max(times) / statistics.median(times), "×", "wall", runs=10)}
 
 

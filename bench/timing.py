@@ -86,3 +86,53 @@ def write_measurements(kind: str, data: dict, out=None):
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps({**head, **data}, indent=1, ensure_ascii=False) + "\n", encoding="utf-8")
     return path
+
+
+def tree_run(cmd, cwd=None, env=None, stderr=None) -> tuple[float, float, int]:
+    """(wall [s], CPU [s] of the process and every process under it, exit code) of `cmd`: the tree is sampled with
+    psutil every 0.1 s (workers forked from a server are not children of the command), the last sample of each
+    process counted. `stderr`: a file for the command's standard error (default: discarded)."""
+    import subprocess
+    import threading
+
+    import psutil
+    seen: dict[int, float] = {}
+    t = time.perf_counter()
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL if stderr is None else stderr,
+                            cwd=cwd, env=env)
+    root, done = psutil.Process(proc.pid), threading.Event()
+
+    def sample():
+        while not done.is_set():
+            try:
+                for p in [root, *root.children(recursive=True)]:
+                    times = p.cpu_times()
+                    seen[p.pid] = times.user + times.system
+            except psutil.Error:
+                pass
+            done.wait(0.1)
+
+    watcher = threading.Thread(target=sample, daemon=True)
+    watcher.start()
+    code = proc.wait()
+    wall = time.perf_counter() - t
+    done.set()
+    watcher.join()
+    return wall, sum(seen.values()), code
+
+
+def times_beside_busy_process(fn, calls=10) -> list:
+    """Wall times [s] of `calls` calls of `fn` while another process spins on a core (a competing job)."""
+    import subprocess
+    import sys
+    busy = subprocess.Popen([sys.executable, "-c", "while True: pass"])
+    try:
+        time.sleep(0.3)
+        times = []
+        for _ in range(calls):
+            t = time.perf_counter()
+            fn()
+            times.append(time.perf_counter() - t)
+    finally:
+        busy.kill()
+    return times
