@@ -20,6 +20,9 @@ def test_a_number_off_by_more_than_its_last_digit_is_stale():
     assert doctables.stale(table, "| a | 2.776 ± 0.02 | 1.1e-05 |") == ["2.774 -> 2.776"]
     assert doctables.stale(table, "| b | 2.774 ± 0.02 | 1.1e-05 |")  # text differs
     assert doctables._unit("12.07") == pytest.approx(0.01) and doctables._unit("3e-4") == pytest.approx(1e-4)
+    # a commit's digits are text, not a number (0a3e745 once read as 3e745, which overflowed)
+    assert doctables.stale("tree 0a3e745: 1.2 s", "tree 0a3e745: 1.2 s") == []
+    assert doctables.stale("tree 0a3e745: 1.2 s", "tree 0a3e746: 1.2 s")
 
 
 @pytest.mark.parametrize("name", [pytest.param(n, marks=[pytest.mark.slow] if g.slow else [])
