@@ -120,6 +120,7 @@ def test_a_long_cycle_overlays_its_mesh_periods_not_a_solid_block():
     plt.close(short)
     # the pictures of a banded cycle: each variable's own figure, drawn whole
     variables = ["mesh_stiffness", "lcme"]
+    open_before = plt.get_fignums()  # figures another test of this process left open are not this test's
     pictures = [p.copy() for p in plots.curve_pictures(long, variables, dpi=100)]
     for variable, picture in zip(variables, pictures, strict=True):
         own = plots.plot_curves(long, variable)
@@ -127,7 +128,7 @@ def test_a_long_cycle_overlays_its_mesh_periods_not_a_solid_block():
         own.canvas.draw()
         assert np.array_equal(picture, np.asarray(own.canvas.buffer_rgba())), variable
         plt.close(own)
-    assert plt.get_fignums() == []
+    assert plt.get_fignums() == open_before  # curve_pictures leaves no figure open
 
 
 def test_contact_pattern_light_load_is_light():
@@ -200,6 +201,7 @@ def test_curve_pictures_are_the_pixels_of_each_variables_own_figure(ds):
     from helixdyn.figures.style import style
 
     variables = ["mesh_stiffness", "lste", "lcme"]
+    open_before = plt.get_fignums()  # figures another test of this process left open are not this test's
     with style():  # the commands' style (a y axis of its own width per variable)
         pictures = [p.copy() for p in plots.curve_pictures(ds, variables, dpi=110)]
         for variable, picture in zip(variables, pictures, strict=True):
@@ -208,4 +210,4 @@ def test_curve_pictures_are_the_pixels_of_each_variables_own_figure(ds):
             assert np.array_equal(picture, np.asarray(own.canvas.buffer_rgba())), variable
             plt.close(own)
     assert not np.array_equal(pictures[0], pictures[2])
-    assert plt.get_fignums() == []  # the generator closed its figure
+    assert plt.get_fignums() == open_before  # the generator closed its figure
