@@ -7,58 +7,13 @@ Needs numba (``pip install helixdyn[fast]``); the machine code is cached next to
 """
 from __future__ import annotations
 
-import math
-
 import numpy as np
 from numba import njit
 
+from .nonlinear_step import solve_mesh
 
-@njit(cache=True)
-def _solve_mesh(i, dy, dvy, sq, sv, c, start, step, force, end_slope, lin_k, lin_e, W):  # pragma: no cover
-    """`nonlinear_step.solve_mesh` (same iteration); returns (δ, W, in contact)."""
-    if lin_k.size:
-        W = (lin_k[i] * (dy - lin_e[i]) + c * dvy) / (1.0 + lin_k[i] * sq + c * sv)
-        return dy - sq * W, W, True
-    s0 = start[i]
-    if dy <= s0:
-        return dy, 0.0, False
-    st = step[i]
-    G = force.shape[1]
-    lo, hi = -math.inf, math.inf
-    touch = False
-    for _ in range(100):
-        d = dy - sq * W
-        x = (d - s0) / st
-        if x <= 0.0:
-            fw, sl, touch = 0.0, 0.0, False
-        else:
-            touch = True
-            if x >= G - 1:
-                sl = end_slope[i]
-                fw = force[i, G - 1] + sl * (d - s0 - (G - 1) * st)
-            else:
-                g = int(x)
-                f0 = force[i, g]
-                sl = (force[i, g + 1] - f0) / st
-                fw = f0 + (x - g) * st * sl
-            fw += c * (dvy - sv * W)
-        R = W - fw
-        if abs(R) <= 1e-9 * (abs(W) + 1e-3):
-            break
-        if R > 0:
-            hi = W
-        else:
-            lo = W
-        Wn = W - R / (1.0 + sl * sq + (c * sv if touch else 0.0))
-        if not lo < Wn < hi:
-            if lo > -math.inf and hi < math.inf:
-                Wn = 0.5 * (lo + hi)
-            elif hi < math.inf:
-                Wn = hi - abs(R) - 1.0
-            else:
-                Wn = lo + abs(R) + 1.0
-        W = Wn
-    return dy - sq * W, W, touch
+#: `nonlinear_step.solve_mesh` itself, compiled: one source for both loops
+_solve_mesh = njit(cache=True)(solve_mesh)
 
 
 @njit(cache=True)

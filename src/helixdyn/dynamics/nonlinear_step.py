@@ -78,10 +78,8 @@ class MeshLaw:
 
     @functools.cached_property
     def lists(self):
-        """(table as lists or Nones, per-step (k, e) pairs or None): the interpreted step's operands."""
-        if self.linear:
-            return (None, None, None, None), list(zip(self.k.tolist(), self.e.tolist()))
-        return (self.start.tolist(), self.step.tolist(), self.force.tolist(), self.end_slope.tolist()), None
+        """(start, step, force, end_slope, k, e) as lists: `solve_mesh`'s operands for the interpreted step."""
+        return tuple(a.tolist() for a in (self.start, self.step, self.force, self.end_slope, self.k, self.e))
 
 
 def step_map(red, omega, N) -> StepMap:
@@ -108,25 +106,27 @@ def mesh_law(table=None, k=None, e=None) -> MeshLaw:
                    np.ascontiguousarray(e, float))
 
 
-def solve_mesh(i, dy, dvy, sq, sv, c, table, linear, W):
-    """δ_{n+1} from δ = δ_y − s_q W, δ̇ = δ̇_y − s_v W and W = W_e(θ_i, δ) + c δ̇ while in contact.
+def solve_mesh(i, dy, dvy, sq, sv, c, start, step, force, end_slope, lin_k, lin_e, W):
+    """δ_{n+1} from δ = δ_y − s_q W, δ̇ = δ̇_y − s_v W and W = W_e(θ_i, δ) + c δ̇ while in contact, on the force
+    table (``start`` .. ``end_slope``) or, when ``lin_k`` is not empty, the linear law k (δ − e) + c δ̇.
 
     In W the residual R(W) = W − f(W), f(W) = W_e(δ(W)) + c δ̇(W), is increasing (W_e non-decreasing in δ,
     s_q, s_v > 0) and piecewise linear on the δ grid, so Newton from the previous step's W (``W``), kept inside
-    a bracket, ends in a few iterations. Returns (δ, δ̇, W, in contact).
+    a bracket, ends in a few iterations. Returns (δ, W, in contact). Plain Python on sequences: `run_period`
+    passes lists (the interpreter's fastest indexing), `nonlinear_compiled` compiles this same function on arrays.
     """
-    if linear is not None:  # linear law k (δ − e) + c δ̇: one linear equation
-        k, e = linear
-        W = (k * (dy - e) + c * dvy) / (1.0 + k * sq + c * sv)
-        return dy - sq * W, dvy - sv * W, W, True
-    start, step, force, end_slope = table
+    if len(lin_k):  # linear law: one linear equation
+        k = lin_k[i]
+        W = (k * (dy - lin_e[i]) + c * dvy) / (1.0 + k * sq + c * sv)
+        return dy - sq * W, W, True
     s0 = start[i]
     if dy <= s0:  # apart even without mesh force
-        return dy, dvy, 0.0, False
+        return dy, 0.0, False
     st = step[i]
     row = force[i]
     G = len(row)
     lo, hi = -math.inf, math.inf
+    touch = False
     for _ in range(100):
         d = dy - sq * W
         x = (d - s0) / st
@@ -152,10 +152,14 @@ def solve_mesh(i, dy, dvy, sq, sv, c, table, linear, W):
             lo = W
         Wn = W - R / (1.0 + sl * sq + (c * sv if touch else 0.0))
         if not lo < Wn < hi:
-            Wn = 0.5 * (lo + hi) if (lo > -math.inf and hi < math.inf) else (
-                hi - abs(R) - 1.0 if hi < math.inf else lo + abs(R) + 1.0)
+            if lo > -math.inf and hi < math.inf:
+                Wn = 0.5 * (lo + hi)
+            elif hi < math.inf:
+                Wn = hi - abs(R) - 1.0
+            else:
+                Wn = lo + abs(R) + 1.0
         W = Wn
-    return dy - sq * W, dvy - sv * W, W, touch
+    return dy - sq * W, W, touch
 
 
 def affine_map(s: StepMap):
@@ -183,7 +187,6 @@ def run_period(s: StepMap, c, law, x, W, deltas, forces, touch, accel):
     """One period of steps (``deltas.size``) from the state ``x`` = [q, v, a] (updated in place) and the last
     mesh force ``W``, interpreted on `affine_map`; ``law`` = `MeshLaw.lists`. Step j's results go to index
     (j + 1) mod N: δ, W, in contact and a. Returns the last W."""
-    tab, lin = law
     N = deltas.size
     m = s.qF.size
     P, p, w = s.affine
@@ -191,8 +194,7 @@ def run_period(s: StepMap, c, law, x, W, deltas, forces, touch, accel):
         j1 = (j + 1) % N
         y = P @ x
         y += p
-        d, _, W, t = solve_mesh(j1, float(y[3 * m]), float(y[3 * m + 1]), s.sq, s.sv, c, tab,
-                                None if lin is None else lin[j1], W)
+        d, W, t = solve_mesh(j1, float(y[3 * m]), float(y[3 * m + 1]), s.sq, s.sv, c, *law, W)
         x = y[:3 * m] + w * W
         deltas[j1], forces[j1], touch[j1], accel[j1] = d, W, t, x[2 * m:]
     return W, x
