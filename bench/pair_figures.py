@@ -80,6 +80,9 @@ def contact_group(case):
     from helixdyn.contact.ltca import mesh_force
     from helixdyn.contact.solver import solve_contact
     from helixdyn.errors import ConvergenceError
+    def failed(error, n):  # a solve this tree cannot do: no value, the solver's message
+        return dict(value=None, unit="×", clock="wall", work=dict(n=int(n)), error=str(error))
+
     out = {}
     for slices, grid in ((case.ltca.model.points_per_line, "default"), (220, "fine")):
         prev, pm = position(case, slices)
@@ -91,16 +94,14 @@ def contact_group(case):
                 psol = solve_contact(prev.flexibility, prev.separation, prev.local, force, blocks=prev.line)
             except ConvergenceError as error:  # both starts fail: written as failed, with the solver's message
                 for start in ("cold", "warm"):
-                    out[f"contact-{grid}-{start}-{torque:g}"] = dict(value=None, unit="×", clock="wall",
-                                                                    work=dict(n=int(n)), error=str(error))
+                    out[f"contact-{grid}-{start}-{torque:g}"] = failed(error, n)
                 continue
             guess = warm_guess(prev, psol, pm, force)
             for start, initial in (("cold", None), ("warm", guess)):
                 try:
                     sol = solve_contact(pm.flexibility, pm.separation, pm.local, force, initial, blocks=pm.line)
                 except ConvergenceError as error:
-                    out[f"contact-{grid}-{start}-{torque:g}"] = dict(value=None, unit="×", clock="wall",
-                                                                    work=dict(n=int(n)), error=str(error))
+                    out[f"contact-{grid}-{start}-{torque:g}"] = failed(error, n)
                     continue
                 with single_blas_thread():
                     ts, tr = batch_times([lambda: solve_contact(pm.flexibility, pm.separation, pm.local, force,

@@ -142,46 +142,37 @@ PAIRS = {
 }
 #: what a figure's work records that is the code's doing, not the problem's size (compared figures may differ in it)
 NOT_WORK = {"iterations"}
-#: figures of the first pairs files (2026-12-21) under their names now
-_RENAMED = {"ltca-short-cpu": "ltca-short"}
-
-
 def _size(figure: dict) -> dict:
     """The work of a paired figure that must be the same in both trees (H, DOF, positions, ...)."""
     return {k: v for k, v in figure.get("work", {}).items() if k not in NOT_WORK}
 
 
-def pair_rows(d: dict) -> list[dict]:
-    """The rows of a bench/measurements/pairs/ file as dicts(name, scale, load, failed, runs={tree: [{figure:
-    dict(value, unit, clock, work)}]}); a file of the first format (one group of figures, ``runs`` at the top,
-    H as ``harmonics``) as one row ``figures``."""
-    if "rows" in d:
-        return d["rows"]
-    runs = {tree: [{_RENAMED.get(k, k): dict(value=v["value"], unit=v["unit"], clock="cpu",
-                                              work={"harmonics": v["harmonics"]} if "harmonics" in v else {})
-                    for k, v in r.items()} for r in rs] for tree, rs in d["runs"].items()}
-    return [dict(name="figures", scale="", load=d["load"], failed={}, runs=runs)]
+def _tree(name: str) -> str:
+    """A pairs file's tree key in words."""
+    return "2026-12-20 tree" if name == "baseline" else "tree now"
+
+
+def _failed(failed: dict) -> str:
+    """Why a row of a pairs file has no figures: the trees that failed and the end of their messages."""
+    return ("failed in the " + " and the ".join(_tree(t) for t in failed) + ": "
+            + "; ".join(failed.values())[-120:])
 
 
 def paired(d: dict, keys, row_name: str) -> dict:
     """The pair of figures `keys` in the pairs file `d`: dict(ratios (this / baseline per round), baseline, this
     (medians), unit, noise (the ratios' spread), scale, load) or dict(missing=why)."""
-    rows = pair_rows(d)
+    rows = d["rows"]
     row = next((r for r in rows if any(k in (r["runs"]["this"] or r["runs"]["baseline"] or [{}])[0] for k in keys)),
                None)
     if row is None:
         failed = next((r for r in rows if r["name"] == row_name and r.get("failed")), None)
         if failed is not None:
-            return dict(missing="failed in the " + " and the ".join(
-                "2026-12-20 tree" if t == "baseline" else "tree now" for t in failed["failed"]) + ": "
-                + "; ".join(failed["failed"].values())[-120:])
+            return dict(missing=_failed(failed["failed"]))
         return dict(missing=f"not in `{d['file']}` (`python bench/bench_pairs.py --only {row_name}`)")
     if row.get("failed"):
-        return dict(missing="failed in the " + " and the ".join(
-            "2026-12-20 tree" if t == "baseline" else "tree now" for t in row["failed"]) + ": "
-            + "; ".join(row["failed"].values())[-120:])
+        return dict(missing=_failed(row["failed"]))
     base, this = row["runs"]["baseline"], row["runs"]["this"]
-    for tree, rs in (("2026-12-20 tree", base), ("tree now", this)):
+    for tree, rs in ((_tree("baseline"), base), (_tree("this"), this)):
         errors = [r[k].get("error", "failed") for r in rs for k in keys if k in r and r[k]["value"] is None]
         if errors:
             return dict(missing=f"failed in the {tree}: {errors[0][-120:]}")
@@ -299,7 +290,7 @@ def _work(runs, key) -> str:
 @table("benchmarks-pairs")
 def pairs() -> str:
     d = newest_measurements("pairs")
-    rows = pair_rows(d)
+    rows = d["rows"]
     head = (f"Measured {d['date']} by `python bench/bench_pairs.py` (`{d['file']}`): this tree ({d['commit']}) and the "
             f"tree of 2026-12-20 ({d['baseline'][:7]}, the one the baseline above is read from) alternately in fresh "
             f"processes; 1-minute load {d['load'][0]:g} before and {d['load'][1]:g} after, {d['machine']}. "
@@ -314,7 +305,7 @@ def pairs() -> str:
         name = row["name"] + (f" ({row['scale']})" if row.get("scale") else "")
         for tree, message in row.get("failed", {}).items():
             lines.append(f"| {name} | — | — | — | — | — | — | — | **failed in the "
-                         f"{'2026-12-20 tree' if tree == 'baseline' else 'tree now'}**: {message[-120:]} |")
+                         f"{_tree(tree)}**: {message[-120:]} |")
         if not base or not this:
             continue
         for key in this[0]:
