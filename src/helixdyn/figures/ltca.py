@@ -170,17 +170,18 @@ def curve_pictures(ds, variables=("mesh_stiffness", "lste", "lcme"), dpi: float 
     fig = next(figures)
     dpi = fig.dpi if dpi is None else dpi
     try:
-        fig.set_dpi(dpi)
-        canvas = FigureCanvasAgg(fig)
         if _banded(ds):  # a new figure per variable: nothing to keep
-            canvas.draw()
-            yield np.asarray(canvas.buffer_rgba())
-            for fig in figures:
+            while True:
                 fig.set_dpi(dpi)
                 canvas = FigureCanvasAgg(fig)
                 canvas.draw()
                 yield np.asarray(canvas.buffer_rgba())
-            return
+                after = next(figures, None)
+                if after is None:  # the last figure stays `fig`, closed below
+                    return
+                fig = after
+        fig.set_dpi(dpi)
+        canvas = FigureCanvasAgg(fig)
         ax = fig.axes[0]
         # what `_replace_curves` changes, in the order Axes.draw draws it (by z-order, stable); the rest is drawn
         # before it (the x axis has the y axis' z-order and comes first; the legend is outside the axes)
