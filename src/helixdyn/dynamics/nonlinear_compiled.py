@@ -2,7 +2,7 @@
 
 The same arithmetic as `nonlinear_step.run_period` — the step's product A [u; u₂] written as a loop down the
 rows of Aᵀ (each column of A times one coordinate, a loop the compiler vectorises), the scalar Newton iteration
-of `nonlinear_step.solve_mesh` on the force table or the linear law — so that no interpreter runs per step.
+of `mesh_equation.solve_mesh` on the force table or the linear law — so that no interpreter runs per step.
 Needs numba (``pip install helixdyn[fast]``); the machine code is cached next to this file (``cache=True``).
 """
 from __future__ import annotations
@@ -10,9 +10,9 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .nonlinear_step import solve_mesh
+from .mesh_equation import solve_mesh
 
-#: `nonlinear_step.solve_mesh` itself, compiled: one source for both loops
+#: `mesh_equation.solve_mesh` itself, compiled: one source for both loops
 _solve_mesh = njit(cache=True)(solve_mesh)
 
 

@@ -8,7 +8,8 @@ K̂ = a₀M + (2/h)C + K (constant at a speed, inverted once) the new displaceme
 
 and a₁ = a₀(q₁ − q) − a₂v − a,  v₁ = v + (h/2)(a + a₁). So the state [q, v, a] after a step is the state
 without mesh force ("y") plus W_{n+1} times a fixed direction, and the mesh deflection δ = Vᵀq₁ and its rate
-are δ = δ_y − s_q W, δ̇ = δ̇_y − s_v W (s_q = Vᵀz, s_v = (h/2)a₀s_q): a scalar equation for W (`solve_mesh`).
+are δ = δ_y − s_q W, δ̇ = δ̇_y − s_v W (s_q = Vᵀz, s_v = (h/2)a₀s_q): a scalar equation for W
+(`mesh_equation.solve_mesh`).
 A step costs one product of the m × 2m matrix A (m reduced coordinates) and a few vectors of m.
 
 **The loop.** `period_kernel` gives the loop over one period's steps compiled with numba
@@ -21,15 +22,15 @@ product, but the fewest interpreter calls a step). Both agree to round-off (test
 from __future__ import annotations
 
 import functools
-import math
 import sys
 from dataclasses import dataclass
 
 import numpy as np
 
 from ..kernel_choice import choose_kernel
+from .mesh_equation import solve_mesh
 
-__all__ = ["StepMap", "MeshLaw", "step_map", "mesh_law", "solve_mesh", "run_period", "affine_map", "period_kernel",
+__all__ = ["StepMap", "MeshLaw", "step_map", "mesh_law", "run_period", "affine_map", "period_kernel",
            "COMPILED_MIN_STEPS"]
 
 #: steps from which the compiled loop is used when numba is not loaded yet: loading it costs ~0.5-1 s, which an
@@ -104,62 +105,6 @@ def mesh_law(table=None, k=None, e=None) -> MeshLaw:
                                                                    table.end_slope)), empty, empty)
     return MeshLaw(empty, empty, np.empty((0, 0)), empty, np.ascontiguousarray(k, float),
                    np.ascontiguousarray(e, float))
-
-
-def solve_mesh(i, dy, dvy, sq, sv, c, start, step, force, end_slope, lin_k, lin_e, W):
-    """δ_{n+1} from δ = δ_y − s_q W, δ̇ = δ̇_y − s_v W and W = W_e(θ_i, δ) + c δ̇ while in contact, on the force
-    table (``start`` .. ``end_slope``) or, when ``lin_k`` is not empty, the linear law k (δ − e) + c δ̇.
-
-    In W the residual R(W) = W − f(W), f(W) = W_e(δ(W)) + c δ̇(W), is increasing (W_e non-decreasing in δ,
-    s_q, s_v > 0) and piecewise linear on the δ grid, so Newton from the previous step's W (``W``), kept inside
-    a bracket, ends in a few iterations. Returns (δ, W, in contact). Plain Python on sequences: `run_period`
-    passes lists (the interpreter's fastest indexing), `nonlinear_compiled` compiles this same function on arrays.
-    """
-    if len(lin_k):  # linear law: one linear equation
-        k = lin_k[i]
-        W = (k * (dy - lin_e[i]) + c * dvy) / (1.0 + k * sq + c * sv)
-        return dy - sq * W, W, True
-    s0 = start[i]
-    if dy <= s0:  # apart even without mesh force
-        return dy, 0.0, False
-    st = step[i]
-    row = force[i]
-    G = len(row)
-    lo, hi = -math.inf, math.inf
-    touch = False
-    for _ in range(100):
-        d = dy - sq * W
-        x = (d - s0) / st
-        if x <= 0.0:
-            fw, sl, touch = 0.0, 0.0, False
-        else:
-            touch = True
-            if x >= G - 1:
-                sl = end_slope[i]
-                fw = row[G - 1] + sl * (d - s0 - (G - 1) * st)
-            else:
-                g = int(x)
-                f0 = row[g]
-                sl = (row[g + 1] - f0) / st
-                fw = f0 + (x - g) * st * sl
-            fw += c * (dvy - sv * W)
-        R = W - fw
-        if abs(R) <= 1e-9 * (abs(W) + 1e-3):
-            break
-        if R > 0:
-            hi = W
-        else:
-            lo = W
-        Wn = W - R / (1.0 + sl * sq + (c * sv if touch else 0.0))
-        if not lo < Wn < hi:
-            if lo > -math.inf and hi < math.inf:
-                Wn = 0.5 * (lo + hi)
-            elif hi < math.inf:
-                Wn = hi - abs(R) - 1.0
-            else:
-                Wn = lo + abs(R) + 1.0
-        W = Wn
-    return dy - sq * W, W, touch
 
 
 def affine_map(s: StepMap):
