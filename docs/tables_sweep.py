@@ -17,9 +17,9 @@ def _case():
     return helixdyn.load_case("yuan2018")
 
 
-def _pm(value, error, scale=1.0, spec=".3g"):
+def _pm(value, error, scale=1.0, spec=".3g", error_spec=".2g"):
     from helixdyn.dynamics.accuracy import with_error
-    return with_error(value, error, scale, spec)
+    return with_error(value, error, scale, spec, error_spec=error_spec)
 
 
 @functools.cache
@@ -127,9 +127,18 @@ def jump():
         def period(d):
             n = int(d.response_periods)
             return "not periodic" if n == 0 else ("1" if n == 1 else f"{n} (subharmonic)")
-        rows.append(f"| {s:g} | {_pm(up.rms_dte, up.rms_dte_error, 1e6)} | {_pm(down.rms_dte, down.rms_dte_error, 1e6)}"
-                    f" | {period(up)} / {period(down)} | {float(up.separation_fraction):.2f} / "
-                    f"{float(down.separation_fraction):.2f} |")
+
+        def value(d, text):
+            # a response that is not periodic has no converged value: its mean over the last periods moves with
+            # the CPU's round-off, so no digits are printed for it
+            return text if int(d.response_periods) > 0 else "—"
+        # the estimates to one digit: where a sweep arrives from a response that was not periodic, its transient
+        # (and with it the estimate's second digit) follows the round-off of that response
+        rows.append(f"| {s:g} | {value(up, _pm(up.rms_dte, up.rms_dte_error, 1e6, error_spec='.1g'))} | "
+                    f"{value(down, _pm(down.rms_dte, down.rms_dte_error, 1e6, error_spec='.1g'))} | "
+                    f"{period(up)} / {period(down)} | "
+                    f"{value(up, f'{float(up.separation_fraction):.2f}')} / "
+                    f"{value(down, f'{float(down.separation_fraction):.2f}')} |")
     n = ds.response_periods.size
     rows.append(f"| all {n // 2} speeds | | | not periodic: {int((ds.response_periods.isel(sweep=0) == 0).sum())} up, "
                 f"{int((ds.response_periods.isel(sweep=1) == 0).sum())} down | |")
@@ -255,26 +264,30 @@ def _range_rows(errors, torques, table_at):
         tan = solve_speeds(build_context(opt, mesh_periods=2), RANGE_SPEEDS)[0]["rms_dte"]
         sec = solve_speeds(build_context(op, mesh_periods=2), RANGE_SPEEDS)[0]["rms_dte"]
         P = red.static_force
-        touch = (non["separation_fraction"] == 0) & (non["min_mesh_force"] > 0)
+        # a response that is not periodic has no converged RMS or force range (its values over a finite window
+        # move with the CPU's round-off): every figure of the row is taken over the periodic speeds only
+        periodic = np.asarray(non["response_periods"]) > 0
+        touch = periodic & (non["separation_fraction"] == 0) & (non["min_mesh_force"] > 0)
         swing = np.maximum(non["max_mesh_force"] / P - 1, 1 - non["min_mesh_force"] / P)
         dev_t, dev_s = np.abs(tan / non["rms_dte"] - 1), np.abs(sec / non["rms_dte"] - 1)
         small = touch & (swing <= 0.2)
         above = RANGE_SPEEDS[touch & (dev_t > 0.01)]
         span = f"{above.size} ({above.min():.0f}–{above.max():.0f})" if above.size else "0"
         calm = f"{100 * dev_t[small].max():.2f} % ({small.sum()})" if small.any() else "— (none ≤ 20 %)"
-        rows.append(f"| {errors} | {t:g} | {touch.sum()} | {100 * dev_t[touch].max():.2f} % | {span} | "
-                    f"{100 * swing.max():.0f} % | {calm} | {100 * dev_s.max():.1f} %, {(dev_s > 0.01).sum()} |")
+        rows.append(f"| {errors} | {t:g} | {periodic.sum()} | {touch.sum()} | {100 * dev_t[touch].max():.2f} % | "
+                    f"{span} | {100 * swing[periodic].max():.0f} % | {calm} | {100 * dev_s[periodic].max():.1f} %, "
+                    f"{(dev_s[periodic] > 0.01).sum()} |")
     return rows
 
 
 @table("sweep-mesh-laws-range", slow=True)
 def mesh_laws_range():
     """Tangent and secant against the nonlinear mesh over 1000–10000 r/min by 100 (91 speeds per torque), with the
-    short-term errors and with error-free flanks."""
-    rows = ["| errors | torque [N m] | speeds with W > 0 throughout | largest \\|tangent − nl\\| there | "
-            "speeds above 1 % | largest force swing \\|W − P\\|/P | largest \\|tangent − nl\\| where the swing "
-            "≤ 20 % (speeds) | secant: largest \\|secant − nl\\|, speeds above 1 % |",
-            "|---|---:|---:|---:|---|---:|---:|---|"]
+    short-term errors and with error-free flanks; over the speeds where the nonlinear response is periodic."""
+    rows = ["| errors | torque [N m] | periodic speeds | of them with W > 0 throughout | largest \\|tangent − nl\\| "
+            "there | speeds above 1 % | largest force swing \\|W − P\\|/P | largest \\|tangent − nl\\| where the "
+            "swing ≤ 20 % (speeds) | secant: largest \\|secant − nl\\|, speeds above 1 % |",
+            "|---|---:|---:|---:|---:|---|---:|---:|---|"]
     for errors, torques, table_at in RANGE_SETS:
         rows += _range_rows(errors, torques, table_at)
     return "\n".join(rows)

@@ -23,6 +23,7 @@ def test_estimate_is_the_second_order_richardson_sum_with_its_safety_factor():
     assert with_error(2.0, 0.01) == "2 ± 0.01" and with_error(2.0, 0.2) == "2 ± 0.2 !"
     assert with_error(0.5, 0.06, reference=10.0) == "0.5 ± 0.06"  # relative to the reference given
     assert with_error(1.0, float("nan")) == "1"
+    assert with_error(4.8, 0.0063, error_spec=".1g") == "4.8 ± 0.006"  # the estimate to one digit
     ds = xr.Dataset({"min_mesh_force": ((), 10.0), "min_mesh_force_error": ((), 60.0), "static_mesh_force": ((), 1e3),
                      "contact_loss_fraction": ((), 0.2), "contact_loss_fraction_error": ((), 0.06)})
     assert float(relative_error(ds, "min_mesh_force")) == pytest.approx(0.06)  # of P, not of W itself

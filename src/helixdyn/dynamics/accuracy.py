@@ -231,13 +231,14 @@ def add_flagged(ds, names, reference="rms_dte"):
     return ds
 
 
-def with_error(value, error, scale=1.0, spec=".4g", reference=None) -> str:
-    """``"1.170 ± 0.012"``: value (format ``spec``) and estimate times ``scale``; ``" !"`` appended when the estimate
-    exceeds `THRESHOLD` of ``reference`` (default: the value); the value alone when there is no estimate."""
+def with_error(value, error, scale=1.0, spec=".4g", reference=None, error_spec=".2g") -> str:
+    """``"1.170 ± 0.012"``: value (format ``spec``) and estimate (format ``error_spec``) times ``scale``; ``" !"``
+    appended when the estimate exceeds `THRESHOLD` of ``reference`` (default: the value); the value alone when there
+    is no estimate."""
     v = float(value) * scale
     if error is None or not np.isfinite(float(error)):
         return f"{v:{spec}}"
     e = float(error) * scale
     ref = abs(v) if reference is None else abs(float(reference) * scale)
     mark = " !" if (ref > 0 and e > THRESHOLD * ref) or (ref == 0 and e > THRESHOLD) else ""
-    return f"{v:{spec}} ± {e:.2g}{mark}"
+    return f"{v:{spec}} ± {e:{error_spec}}{mark}"
