@@ -10,6 +10,7 @@ time since this script started [s] (one monotonic clock for all processes) and t
 """
 from __future__ import annotations
 
+import gc
 import json
 import os
 import sys
@@ -61,6 +62,7 @@ def main() -> int:
     wrapped(helixdyn.output.OutputFolder, "write_dataset", lambda a: f"write {a[2]}")
     code = cli_main(sys.argv[2:])
     log("command done")
+    gc.freeze()  # as `helixdyn.cli.run_program` does before the interpreter's exit
     return code
 
 

@@ -188,5 +188,18 @@ def _os_reason(exc: OSError) -> str:
     return os_reason(exc)
 
 
+def run_program() -> int:
+    """The ``helixdyn`` program (its console script and ``python -m helixdyn.cli``): `main` on ``sys.argv``, then
+    every object left is frozen out of the garbage collector (`gc.freeze`), so that the
+    interpreter's exit does not walk the hundreds of thousands that numpy, scipy, pandas and xarray made: about
+    0.2 s of CPU and wall time of each command's exit (bench/bench_cold_start.py). The process ends right after, so
+    nothing frozen is kept; a library or test calling `main` is left as it was."""
+    import gc
+
+    code = main()
+    gc.freeze()
+    return code
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(run_program())
