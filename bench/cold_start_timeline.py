@@ -45,6 +45,8 @@ def wrapped(owner, name: str, label=None):
 
 def main() -> int:
     log("interpreter started")
+    from helixdyn.cli import prepare_process
+    prepare_process(sys.argv[2:])  # as the program does, before numpy is imported (`helixdyn.cli.run_program`)
     import helixdyn.case
     import helixdyn.commands.ltca  # noqa: F401  (binds its imports of the wrapped functions when it runs)
     import helixdyn.commands.render as render

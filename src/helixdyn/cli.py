@@ -188,14 +188,30 @@ def _os_reason(exc: OSError) -> str:
     return os_reason(exc)
 
 
+#: commands whose BLAS work all runs on one thread (the LTCA inside `helixdyn.threads.single_blas_thread`, the rest
+#: on vectors and small matrices): their process starts OpenBLAS without its thread pool (`prepare_process`)
+ONE_BLAS_THREAD = ("ltca",)
+
+
+def prepare_process(argv) -> None:
+    """Settings of the ``helixdyn`` process for the command line `argv`, made before numpy is imported: a command of
+    `ONE_BLAS_THREAD` gets ``OPENBLAS_NUM_THREADS=1`` (unless the user set it). Each OpenBLAS that numpy and scipy
+    load otherwise starts a pool of threads whose first spin costs ~0.1 s of CPU each, for nothing here: 0.2-0.3 s
+    of the main job's CPU on a shared 2-core machine (bench/bench_cold_start.py); the results are the same bits
+    (the LTCA's BLAS calls run on one thread either way)."""
+    if argv[:1] and argv[0] in ONE_BLAS_THREAD:
+        os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+
 def run_program() -> int:
-    """The ``helixdyn`` program (its console script and ``python -m helixdyn.cli``): `main` on ``sys.argv``, then
-    every object left is frozen out of the garbage collector (`gc.freeze`), so that the
+    """The ``helixdyn`` program (its console script and ``python -m helixdyn.cli``): `prepare_process`, `main` on
+    ``sys.argv``, then every object left is frozen out of the garbage collector (`gc.freeze`), so that the
     interpreter's exit does not walk the hundreds of thousands that numpy, scipy, pandas and xarray made: about
     0.2 s of CPU and wall time of each command's exit (bench/bench_cold_start.py). The process ends right after, so
     nothing frozen is kept; a library or test calling `main` is left as it was."""
     import gc
 
+    prepare_process(sys.argv[1:])
     code = main()
     gc.freeze()
     return code
