@@ -197,8 +197,10 @@ def prepare_process(argv) -> None:
     """Settings of the ``helixdyn`` process for the command line `argv`, made before numpy is imported: a command of
     `ONE_BLAS_THREAD` gets ``OPENBLAS_NUM_THREADS=1`` (unless the user set it). Each OpenBLAS that numpy and scipy
     load otherwise starts a pool of threads whose first spin costs ~0.1 s of CPU each, for nothing here: 0.2-0.3 s
-    of the main job's CPU on a shared 2-core machine (bench/bench_cold_start.py); the results are the same bits
-    (the LTCA's BLAS calls run on one thread either way)."""
+    of the main job's CPU on a shared 2-core machine (bench/bench_cold_start.py); its results are the same bits
+    (the LTCA's BLAS calls run on one thread either way). FE tables that ``ltca --compliance fe`` builds on a cold
+    cache are built on one thread too: ~1e-15 relative from a two-thread build in the LTCA's k_m, with 0.54x the
+    CPU (20.6 against 38.1 s at load 4.9, yuan2018)."""
     if argv[:1] and argv[0] in ONE_BLAS_THREAD:
         os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
