@@ -10,6 +10,7 @@ time since this script started [s] (one monotonic clock for all processes) and t
 """
 from __future__ import annotations
 
+import gc
 import json
 import os
 import sys
@@ -44,6 +45,8 @@ def wrapped(owner, name: str, label=None):
 
 def main() -> int:
     log("interpreter started")
+    from helixdyn.cli import prepare_process
+    prepare_process(sys.argv[2:])  # as the program does, before numpy is imported (`helixdyn.cli.run_program`)
     import helixdyn.case
     import helixdyn.commands.ltca  # noqa: F401  (binds its imports of the wrapped functions when it runs)
     import helixdyn.commands.render as render
@@ -61,6 +64,7 @@ def main() -> int:
     wrapped(helixdyn.output.OutputFolder, "write_dataset", lambda a: f"write {a[2]}")
     code = cli_main(sys.argv[2:])
     log("command done")
+    gc.freeze()  # as `helixdyn.cli.run_program` does before the interpreter's exit
     return code
 
 
