@@ -96,10 +96,12 @@ def measure(repeat=5):
             chain.solve_chains(chains, w[:64], o[:64])
             out[f"pair_us_{kernel}"] = 1e6 * _best(lambda: chain.solve_chains(chains, w, o), repeat) / w.size
         os.environ["HELIXDYN_CHAIN_SOLVER"] = "compiled"
-        harmonic_balance._chain_receptances(s, wh)
-        hb = s.__dict__["_receptance_chains"][0]
+        u = np.zeros((wh.size, s.n_free), complex)
+        harmonic_balance._chain_receptances(s, wh, u)
+        hb = s.derived("receptance_chains", None)[0]
         out["hb_solve_chains_ms"] = 1e3 * _best(lambda: chain.solve_chains(hb, wh, s.speed), 5 * repeat)
-        out["hb_chain_receptances_ms"] = 1e3 * _best(lambda: harmonic_balance._chain_receptances(s, wh), 5 * repeat)
+        out["hb_chain_receptances_ms"] = 1e3 * _best(lambda: harmonic_balance._chain_receptances(s, wh, u),
+                                                     5 * repeat)
         out["hb_point_compiled_ms"] = 1e3 * _best(lambda: harmonic_balance.solve_harmonic_balance(
             s, stability=False), 3 * repeat)
         os.environ["HELIXDYN_CHAIN_SOLVER"] = "auto"  # a point's H pairs: SuperLU per harmonic

@@ -147,6 +147,32 @@ def test_chain_kernels_agree_and_the_residual_fallback(yuan_contexts, monkeypatc
         assert _relative(x, y) < 1e-11
 
 
+
+def test_compiled_chains_do_not_depend_on_the_batch_and_solve_into_places_them(yuan_contexts, monkeypatch):
+    """The compiled kernel's lane stride follows the batch (a short one works on a short stride): a solve's bits are
+    the same in a batch of 1, 17, 31 or 100 pairs; `solve_into` writes each chain's solutions at its rows, bit for
+    bit those of `solve_chains`, the fallback's too, and leaves the other columns as they were."""
+    pytest.importorskip("numba")
+    ctx = yuan_contexts[1]
+    chains = chain.Chains(chain.chains(*base_matrices(ctx), ctx.V))
+    om = np.repeat(np.linspace(1000.0, 9000.0, 10) * 2 * np.pi / 60, 10)
+    w = om * ctx.order * np.tile(np.arange(1, 11), 10)
+    monkeypatch.setenv("HELIXDYN_CHAIN_SOLVER", "compiled")
+    whole, _ = chain.solve_chains(chains, w, om)
+    for N in (1, 17, 31):
+        part, _ = chain.solve_chains(chains, w[:N], om[:N])
+        for x, y in zip(part, whole):
+            np.testing.assert_array_equal(x, y[:N])
+    rows = np.concatenate([c.rows for c in chains])
+    for tolerance in (chain.RESIDUAL_TOLERANCE, -1.0):  # -1: every solve redone by the sparse LU
+        monkeypatch.setattr(chain, "RESIDUAL_TOLERANCE", tolerance)
+        ref, redone = chain.solve_chains(chains, w, om)
+        out = np.full((w.size, ctx.n), 7.0 + 0j)
+        assert chain.solve_into(chains, w, om, out) == redone == (0 if tolerance > 0 else w.size * len(chains))
+        for c, x in zip(chains, ref):
+            np.testing.assert_array_equal(out[:, c.rows], x)
+        assert np.all(np.delete(out, rows, axis=1) == 7.0)
+
 def test_run_sweep_shared_equals_full(case, ltca_short):
     """The whole linear sweep with its error estimate (coarse solutions share the base too): every figure of the
     default (shared) sweep is the reference's within 1e-10; unknown ``receptances`` is refused."""

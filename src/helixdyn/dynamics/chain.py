@@ -24,7 +24,7 @@ from scipy.sparse.csgraph import connected_components
 
 from ..kernel_choice import choose_kernel
 
-__all__ = ["Chain", "Chains", "chains", "solve_chains", "RESIDUAL_TOLERANCE", "COMPILED_MIN_SOLVES"]
+__all__ = ["Chain", "Chains", "chains", "solve_chains", "solve_into", "RESIDUAL_TOLERANCE", "COMPILED_MIN_SOLVES"]
 
 #: entries of an assembled matrix below this fraction of its largest are its round-off and are dropped (they would
 #: couple the chains; the caller's check against the full D_n guards the drop)
@@ -117,6 +117,12 @@ class Chains(list):
             slots = np.array([c.slot_count for c in self], np.int64)
             self._packed = (at, *(cat[k] for k in names[:9]), slots, *(cat[k] for k in names[9:]))
         return self._packed
+
+    def rows(self):
+        """The chains' ``rows`` concatenated (`solve_into`'s columns), made once."""
+        if getattr(self, "_rows", None) is None:
+            self._rows = np.concatenate([c.rows for c in self]).astype(np.int64)
+        return self._rows
 
 
 def _dropped(A):
@@ -218,14 +224,18 @@ def _eliminate_batches(ch: Chain, w, omega, batch):
     return x, bad
 
 
-_WORK = threading.local()  # the compiled kernel's work arrays, per thread, kept (grown as needed)
+_WORK = threading.local()  # the compiled kernel's work arrays, per thread and lane count, kept (grown as needed)
 
 
 def _work(slots, m, lanes):
-    """Work arrays of the compiled kernel for chains up to ``slots`` slots and ``m`` DOFs (this thread's)."""
-    have = getattr(_WORK, "arrays", None)
-    if have is None or have[0].shape[1] < slots or have[1].shape[1] < m:
-        have = _WORK.arrays = (np.zeros((2, slots, lanes)), np.zeros((6, m, lanes)), np.zeros((5, lanes)))
+    """Work arrays of the compiled kernel for chains up to ``slots`` slots and ``m`` DOFs, ``lanes`` solves at a time
+    (this thread's)."""
+    kept = getattr(_WORK, "arrays", None)
+    if kept is None:
+        kept = _WORK.arrays = {}
+    have = kept.get(lanes)
+    if have is None or have[0].shape[0] < slots or have[1].shape[1] < m:
+        have = kept[lanes] = (np.zeros((slots, 2, lanes)), np.zeros((6, m, lanes)), np.zeros((5, lanes)))
     return have
 
 
@@ -242,29 +252,67 @@ def compiled(solves) -> bool:
     return _kernel(solves) is not None
 
 
+def _pairs(w, omega):
+    """w (N,) and Ω (N,) as writable contiguous float arrays (one specialisation of the compiled kernel)."""
+    w = np.array(w, float).ravel()
+    speeds = np.empty_like(w)
+    speeds[:] = np.asarray(omega, float).ravel() if np.ndim(omega) else omega
+    return w, speeds
+
+
+def _compiled(kernel, chain_list, w, omega, x, place):
+    """The compiled kernel's solves of every chain into x[:, place[rows of the chain]]: the flags (chain, N) of the
+    solves to redo."""
+    packed = (chain_list if isinstance(chain_list, Chains) else Chains(chain_list)).packed()
+    at = packed[0]
+    lanes = min(kernel.LANES, max(-(-w.size // kernel.VECTOR), 1) * kernel.VECTOR)  # a short batch: a short stride
+    work = _work(int(packed[10].max()), int(np.diff(at[:, 0]).max()), lanes)
+    return kernel.solve_chains(*packed, w, omega, place, x, RESIDUAL_TOLERANCE, *work)
+
+
+def _redo(ch: Chain, w, omega):
+    """S⁻¹ V of the chain at one (w, Ω) by a sparse LU with partial pivoting (a failed solve's fallback)."""
+    return spla.splu(ch.sparse(w, omega), permc_spec="MMD_AT_PLUS_A").solve(ch.v.astype(complex))
+
+
 def solve_chains(chain_list, w, omega, *, batch=256, solves=None):
     """x = S⁻¹ V on each chain at frequencies w (N,) and pinion speeds omega (N,) [rad/s]: a list of (N, m)
     complex arrays, one per chain; every solve checked by its residual (`RESIDUAL_TOLERANCE`), the failures
     solved again by a sparse LU with partial pivoting. ``solves``: the run's (ω, Ω) pairs (chooses the kernel;
     default this call's). Returns (list, number of solves redone)."""
-    w = np.array(w, float).ravel()  # writable and contiguous: one specialisation of the compiled kernel
-    speeds = np.empty_like(w)
-    speeds[:] = np.asarray(omega, float).ravel() if np.ndim(omega) else omega
-    omega = speeds
+    w, omega = _pairs(w, omega)
     kernel = _kernel(w.size if solves is None else solves)
     if kernel is not None and chain_list:
-        packed = (chain_list if isinstance(chain_list, Chains) else Chains(chain_list)).packed()
-        at = packed[0]
-        x_all = np.empty((w.size, int(at[-1, 0])), complex)
-        work = _work(int(packed[10].max()), int(np.diff(at[:, 0]).max()), kernel.LANES)
-        flags = kernel.solve_chains(*packed, w, omega, x_all, RESIDUAL_TOLERANCE, *work)
-        parts = [(x_all[:, at[c, 0]:at[c + 1, 0]], np.flatnonzero(flags[c])) for c in range(len(chain_list))]
+        total = sum(ch.size for ch in chain_list)
+        x_all = np.empty((w.size, total), complex)
+        flags = _compiled(kernel, chain_list, w, omega, x_all, np.arange(total))
+        at = np.concatenate([[0], np.cumsum([ch.size for ch in chain_list])])
+        parts = [(x_all[:, at[c]:at[c + 1]], np.flatnonzero(flags[c])) for c in range(len(chain_list))]
     else:
         parts = [_eliminate_batches(ch, w, omega, batch) for ch in chain_list]
     out, redone = [], 0
     for ch, (x, bad) in zip(chain_list, parts):
         for n in bad:
-            x[n] = spla.splu(ch.sparse(w[n], omega[n]), permc_spec="MMD_AT_PLUS_A").solve(ch.v.astype(complex))
+            x[n] = _redo(ch, w[n], omega[n])
         redone += len(bad)
         out.append(x)
     return out, redone
+
+
+def solve_into(chain_list: Chains, w, omega, out, *, solves=None) -> int:
+    """`solve_chains` written into ``out`` (N, n) complex, C-contiguous: out[:, ch.rows] = x of each chain (the other
+    columns untouched; the compiled kernel writes there directly). Returns the number of solves redone."""
+    w, omega = _pairs(w, omega)
+    kernel = _kernel(w.size if solves is None else solves)
+    if kernel is None or not chain_list:
+        xs, redone = solve_chains(chain_list, w, omega, solves=solves)
+        for x, ch in zip(xs, chain_list):
+            out[:, ch.rows] = x
+        return redone
+    flags = _compiled(kernel, chain_list, w, omega, out, chain_list.rows())
+    redone = 0
+    for ch, bad in zip(chain_list, flags):
+        for n in np.flatnonzero(bad):
+            out[n, ch.rows] = _redo(ch, w[n], omega[n])
+            redone += 1
+    return redone

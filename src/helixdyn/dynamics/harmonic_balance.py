@@ -89,7 +89,7 @@ def mesh_receptances(system, harmonics, frequency=None, *, low_rank=True):
     worst = 0.0
     from .chain import compiled
     if H and s.low_rank_damping is None and compiled(H):  # the numpy chains are no faster than SuperLU here
-        u[1:], worst = _chain_receptances(s, np.arange(1, H + 1) * w0)
+        worst = _chain_receptances(s, np.arange(1, H + 1) * w0, u[1:])
     elif H:
         from scipy.sparse.csgraph import reverse_cuthill_mckee
         K, M, C = s.K_mean, s.M, s.C_total
@@ -142,23 +142,20 @@ def mesh_receptances(system, harmonics, frequency=None, *, low_rank=True):
     return u, u @ s.V, static, worst
 
 
-def _chain_receptances(s, w):
-    """u_n = D_n⁻¹ V (H, n_free) at the frequencies w (H,) on the chains of D_n that V touches (`chain`: a static
-    elimination order set up once per system, kept on it, each solve checked by its own residual, a sparse LU
-    where it fails), and the full residual ‖D_n u_n − V‖ / ‖V‖ at the lowest and highest harmonic (the chains'
-    assembly into u checked)."""
-    from .chain import solve_chains
+def _chain_receptances(s, w, u):
+    """u_n = D_n⁻¹ V into u (H, n_free, zero) at the frequencies w (H,) on the chains of D_n that V touches
+    (`chain`: a static elimination order set up once per system, kept on it, each solve checked by its own
+    residual, a sparse LU where it fails); returns the full residual ‖D_n u_n − V‖ / ‖V‖ at the lowest and
+    highest harmonic (the chains' assembly into u checked)."""
+    from .chain import solve_into
     chain_list, KMC = s.derived("receptance_chains", _setup_chains)
-    xs, _ = solve_chains(chain_list, w, s.speed)
-    u = np.zeros((w.size, s.n_free), complex)
-    for x, ch in zip(xs, chain_list):
-        u[:, ch.rows] = x
+    solve_into(chain_list, w, s.speed, u)
     n = s.n_free
     probe = [0, w.size - 1] if w.size > 1 else [0]  # every solve's own residual is checked by the chain kernel
     y = (KMC @ np.ascontiguousarray(u[probe].T).view(float)).view(complex)  # K u, M u, C u at once
     wp = w[probe]
     r = y[:n] - y[n:2 * n] * (wp * wp) + y[2 * n:] * (1j * wp) - s.V[:, None]
-    return u, float(np.max(np.linalg.norm(r, axis=0)) / np.linalg.norm(s.V))
+    return float(np.max(np.linalg.norm(r, axis=0)) / np.linalg.norm(s.V))
 
 
 def _setup_chains(s):
@@ -204,7 +201,7 @@ def solve_harmonic_balance(system, harmonics=None, samples_per_period=None, stab
     u, g, static, rec_residual = mesh_receptances(s, H)
     wF, kappa, ke, parts, (k, em, _), grid = s.derived(("point", H, n_t), lambda x: _point_setup(x, H, n_t))
     delta, r, residual = solve_balance(g, kappa, ke[H:], s.V @ wF, parts=parts)
-    X = -u * r[:, None]
+    X = u * (-r)[:, None]  # = −u r exactly, one pass fewer
     X[0] += wF
     X[0] = static.remove_rigid(X[0].real).astype(complex)
     h = np.arange(H + 1)
