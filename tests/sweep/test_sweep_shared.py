@@ -150,7 +150,8 @@ def test_chain_kernels_agree_and_the_residual_fallback(yuan_contexts, monkeypatc
 
 def test_compiled_chains_do_not_depend_on_the_batch_and_solve_into_places_them(yuan_contexts, monkeypatch):
     """The compiled kernel's lane stride follows the batch (a short one works on a short stride): a solve's bits are
-    the same in a batch of 1, 17, 31 or 100 pairs; `solve_into` writes each chain's solutions at its rows, bit for
+    the same in a batch of 1, 17, 31 or 100 pairs (its slots renumbered in the order of first touch: a permutation);
+    `solve_into` writes each chain's solutions at its rows, bit for
     bit those of `solve_chains`, the fallback's too, and leaves the other columns as they were."""
     pytest.importorskip("numba")
     ctx = yuan_contexts[1]
@@ -158,6 +159,10 @@ def test_compiled_chains_do_not_depend_on_the_batch_and_solve_into_places_them(y
     om = np.repeat(np.linspace(1000.0, 9000.0, 10) * 2 * np.pi / 60, 10)
     w = om * ctx.order * np.tile(np.arange(1, 11), 10)
     monkeypatch.setenv("HELIXDYN_CHAIN_SOLVER", "compiled")
+    for c in chains:  # the kernel's slots renumbered: each COO entry in one slot, the fill's slots zeroed
+        source = chain._touch_order(c)[0]
+        np.testing.assert_array_equal(np.sort(source[source >= 0]), np.arange(c.i.size))
+        assert source.size == c.slot_count and np.sum(source < 0) == c.slot_count - c.i.size
     whole, _ = chain.solve_chains(chains, w, om)
     for N in (1, 17, 31):
         part, _ = chain.solve_chains(chains, w[:N], om[:N])

@@ -102,20 +102,45 @@ def _with_program(ch: Chain) -> Chain:
     return ch
 
 
+def _touch_order(ch: Chain):
+    """The compiled kernel's program of ``ch`` with its slots renumbered in the order the elimination first touches
+    them (each step's pivot, its column of L, then its updates and row of U): the slots a step reads and writes lie
+    close together in the work array (fewer cache lines and pages for the same arithmetic). Returns (source: the
+    COO entry of each new slot, −1 for the fill; diag, lower, upper, update renumbered)."""
+    seq = []
+    for k in range(ch.size):
+        a, b = ch.ptr[k], ch.ptr[k + 1]
+        r = b - a
+        update = ch.update[ch.update_ptr[k]:ch.update_ptr[k + 1]].reshape(r, r)
+        pairs = np.stack([update, np.broadcast_to(ch.upper[a:b], (r, r))], axis=2).reshape(r, 2 * r)
+        seq += [ch.diag[k:k + 1], np.column_stack([ch.lower[a:b], pairs]).ravel()]  # as `_factor` runs
+    seq = np.concatenate(seq + [np.arange(ch.slot_count)])  # every slot (a zero pivot's, an untouched one's) last
+    _, first = np.unique(seq, return_index=True)
+    old = seq[np.sort(first)]  # old slot of each new slot
+    new = np.empty(ch.slot_count, np.int64)
+    new[old] = np.arange(ch.slot_count)
+    source = np.where(old < ch.i.size, old, -1).astype(np.int64)
+    return source, new[ch.diag], new[ch.lower], new[ch.upper], new[ch.update]
+
+
 class Chains(list):
     """The `Chain` s of one structure (a list), with their programs concatenated for one call of the compiled
     kernel (made once, on first use)."""
 
     def packed(self):
-        """(at, the concatenated arrays) of `chain_kernel.solve_chains`."""
+        """(at, the concatenated arrays) of `chain_kernel.solve_chains`: the chains' programs in `_touch_order`."""
         if getattr(self, "_packed", None) is None:
             names = ("i", "j", "K", "M", "C", "G", "v", "ptr", "below", "diag", "lower", "upper", "update",
                      "update_ptr")
             cat = {k: np.concatenate([getattr(c, k) for c in self]) for k in names}
-            at = np.zeros((len(self) + 1, 4), np.int64)
-            at[1:] = np.cumsum([(c.size, c.i.size, c.below.size, c.update.size) for c in self], axis=0)
+            touched = [_touch_order(c) for c in self]
+            cat["source"] = np.concatenate([x[0] for x in touched])
+            for n, k in enumerate(("diag", "lower", "upper", "update")):
+                cat[k] = np.concatenate([x[n + 1] for x in touched])
+            at = np.zeros((len(self) + 1, 5), np.int64)
+            at[1:] = np.cumsum([(c.size, c.i.size, c.below.size, c.update.size, c.slot_count) for c in self], axis=0)
             slots = np.array([c.slot_count for c in self], np.int64)
-            self._packed = (at, *(cat[k] for k in names[:9]), slots, *(cat[k] for k in names[9:]))
+            self._packed = (at, *(cat[k] for k in names[:9]), slots, *(cat[k] for k in names[9:]), cat["source"])
         return self._packed
 
     def rows(self):

@@ -23,18 +23,19 @@ VECTOR = 16
 
 
 @njit(cache=True, error_model="numpy")
-def _assemble(ri, K, M, C, G, v, slots, ww, w2, wd, nb, A, yre, yim):  # pragma: no cover - compiled
-    """S's values into their slots (the fill's slots zeroed), y = v."""
-    nnz = ri.size
-    for s in range(nnz, slots):
-        for b in range(nb):
-            A[s, 0, b] = 0.0
-            A[s, 1, b] = 0.0
-    for e in range(nnz):
-        k, mm, c, g = K[e], M[e], C[e], G[e]
-        for b in range(nb):
-            A[e, 0, b] = k - w2[b] * mm
-            A[e, 1, b] = ww[b] * c + wd[b] * g
+def _assemble(source, K, M, C, G, v, ww, w2, wd, nb, A, yre, yim):  # pragma: no cover - compiled
+    """S's values into their slots (``source``: each slot's COO entry, −1: the fill's, zeroed), y = v."""
+    for s in range(source.size):
+        e = source[s]
+        if e < 0:
+            for b in range(nb):
+                A[s, 0, b] = 0.0
+                A[s, 1, b] = 0.0
+        else:
+            k, mm, c, g = K[e], M[e], C[e], G[e]
+            for b in range(nb):
+                A[s, 0, b] = k - w2[b] * mm
+                A[s, 1, b] = ww[b] * c + wd[b] * g
     for k in range(v.size):
         for b in range(nb):
             yre[k, b] = v[k]
@@ -102,7 +103,7 @@ def _residual(ri, ci, K, M, C, G, v, ww, w2, wd, nb, yre, yim, rre, rim):  # pra
 
 
 @njit(cache=True, error_model="numpy")
-def _solve_one(ri, ci, K, M, C, G, v, ptr, below, slots, diag, lower, upper, update, update_ptr, w, omega, place,
+def _solve_one(ri, ci, K, M, C, G, v, ptr, below, source, diag, lower, upper, update, update_ptr, w, omega, place,
                x, tolerance, slot_work, row_work, lane_work, bad):  # pragma: no cover - compiled
     """`solve_chains` on one chain (``place`` its rows' columns of ``x``, ``bad`` its flags)."""
     m, N, B = v.size, w.size, slot_work.shape[2]
@@ -118,7 +119,7 @@ def _solve_one(ri, ci, K, M, C, G, v, ptr, below, slots, diag, lower, upper, upd
             ww[b] = w[n]
             w2[b] = ww[b] * ww[b]
             wd[b] = ww[b] * omega[n]
-        _assemble(ri, K, M, C, G, v, slots, ww, w2, wd, lanes, A, yre, yim)
+        _assemble(source, K, M, C, G, v, ww, w2, wd, lanes, A, yre, yim)
         _factor(ptr, below, diag, lower, upper, update, update_ptr, lanes, A, yre, yim, pre, pim, lre, lim)
         _back(ptr, below, upper, lanes, A, yre, yim, pre, pim)
         _residual(ri, ci, K, M, C, G, v, ww, w2, wd, lanes, yre, yim, rre, rim)
@@ -133,8 +134,8 @@ def _solve_one(ri, ci, K, M, C, G, v, ptr, below, slots, diag, lower, upper, upd
 
 
 @njit(cache=True, error_model="numpy")
-def solve_chains(at, ri, ci, K, M, C, G, v, ptr, below, slots, diag, lower, upper, update, update_ptr, w, omega,
-                 place, x, tolerance, slot_work, row_work, lane_work):  # pragma: no cover - compiled
+def solve_chains(at, ri, ci, K, M, C, G, v, ptr, below, slots, diag, lower, upper, update, update_ptr, source, w,
+                 omega, place, x, tolerance, slot_work, row_work, lane_work):  # pragma: no cover - compiled
     """x[n, place[rows of chain c]] = S_c(w[n], omega[n])⁻¹ v_c for every chain c and every n, in place; returns a flag
     per chain and solve (True: residual above ``tolerance`` relative to ‖v_c‖, or not finite). The chains'
     programs (`chain.Chain`'s) concatenated: chain c's rows, COO entries, ``below`` entries and ``update`` entries
@@ -145,9 +146,9 @@ def solve_chains(at, ri, ci, K, M, C, G, v, ptr, below, slots, diag, lower, uppe
     bad = np.zeros((slots.size, w.size), np.bool_)
     for c in range(slots.size):
         r0, r1, e0, e1 = at[c, 0], at[c + 1, 0], at[c, 1], at[c + 1, 1]
-        b0, b1, u0, u1 = at[c, 2], at[c + 1, 2], at[c, 3], at[c + 1, 3]
+        b0, b1, u0, u1, s0, s1 = at[c, 2], at[c + 1, 2], at[c, 3], at[c + 1, 3], at[c, 4], at[c + 1, 4]
         _solve_one(ri[e0:e1], ci[e0:e1], K[e0:e1], M[e0:e1], C[e0:e1], G[e0:e1], v[r0:r1], ptr[r0 + c:r1 + c + 1],
-                   below[b0:b1], slots[c], diag[r0:r1], lower[b0:b1], upper[b0:b1], update[u0:u1],
+                   below[b0:b1], source[s0:s1], diag[r0:r1], lower[b0:b1], upper[b0:b1], update[u0:u1],
                    update_ptr[r0 + c:r1 + c + 1], w, omega, place[r0:r1], x, tolerance, slot_work,
                    row_work, lane_work, bad[c])
     return bad
