@@ -324,7 +324,7 @@ def solve_chains(chain_list, w, omega, *, batch=256, solves=None):
     return out, redone
 
 
-def solve_into(chain_list: Chains, w, omega, out, *, solves=None) -> int:
+def solve_into(chain_list, w, omega, out, *, solves=None) -> int:
     """`solve_chains` written into ``out`` (N, n) complex, C-contiguous: out[:, ch.rows] = x of each chain (the other
     columns untouched; the compiled kernel writes there directly). Returns the number of solves redone."""
     w, omega = _pairs(w, omega)
@@ -334,6 +334,7 @@ def solve_into(chain_list: Chains, w, omega, out, *, solves=None) -> int:
         for x, ch in zip(xs, chain_list):
             out[:, ch.rows] = x
         return redone
+    chain_list = chain_list if isinstance(chain_list, Chains) else Chains(chain_list)
     flags = _compiled(kernel, chain_list, w, omega, out, chain_list.rows())
     redone = 0
     for ch, bad in zip(chain_list, flags):

@@ -136,13 +136,13 @@ def _solve_one(ri, ci, K, M, C, G, v, ptr, below, source, diag, lower, upper, up
 @njit(cache=True, error_model="numpy")
 def solve_chains(at, ri, ci, K, M, C, G, v, ptr, below, slots, diag, lower, upper, update, update_ptr, source, w,
                  omega, place, x, tolerance, slot_work, row_work, lane_work):  # pragma: no cover - compiled
-    """x[n, place[rows of chain c]] = S_c(w[n], omega[n])⁻¹ v_c for every chain c and every n, in place; returns a flag
-    per chain and solve (True: residual above ``tolerance`` relative to ‖v_c‖, or not finite). The chains'
+    """x[n, place[rows of chain c]] = S_c(w[n], omega[n])⁻¹ v_c for every chain c and every n, in place; returns a
+    flag per chain and solve (True: residual above ``tolerance`` relative to ‖v_c‖, or not finite). The chains'
     programs (`chain.Chain`'s) concatenated: chain c's rows, COO entries, ``below`` entries and ``update`` entries
     from ``at[c]`` to ``at[c + 1]`` (columns 0 to 3; its ``ptr`` and ``update_ptr`` from ``at[c, 0] + c``), its
-    slots ``slots[c]``. The work arrays (≥ slots, 2, B), (6, ≥ m, B), (5, B) are the caller's, B ≤ ``LANES`` the
-    lanes of a batch (kept: a fresh ~1 MB per call costs more in page faults than the solves of a harmonic-balance
-    point)."""
+    ``slots[c]`` slots' COO entries ``source`` from ``at[c, 4]`` (−1: a slot of the fill). The work arrays
+    (≥ slots, 2, B), (6, ≥ m, B), (5, B) are the caller's, B ≤ ``LANES`` the lanes of a batch (kept: a fresh ~1 MB
+    per call costs more in page faults than the solves of a harmonic-balance point)."""
     bad = np.zeros((slots.size, w.size), np.bool_)
     for c in range(slots.size):
         r0, r1, e0, e1 = at[c, 0], at[c + 1, 0], at[c, 1], at[c + 1, 1]

@@ -287,9 +287,9 @@ def _sampled_motion(X, iw, n_t):
     iw = i n ω₀ (one inverse FFT of the three)."""
     H = X.shape[0] - 1
     Y = np.zeros((3, n_t // 2 + 1, X.shape[1]), complex)
-    Y[:, :H + 1] = X * n_t
-    Y[1, :H + 1] *= iw[:, None]
-    Y[2, :H + 1] *= (iw * iw)[:, None]
+    np.multiply(X, n_t, out=Y[0, :H + 1])  # no temporaries
+    np.multiply(Y[0, :H + 1], iw[:, None], out=Y[1, :H + 1])
+    np.multiply(Y[0, :H + 1], (iw * iw)[:, None], out=Y[2, :H + 1])
     return tuple(np.fft.irfft(Y, n_t, axis=1))
 
 
