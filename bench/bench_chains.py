@@ -126,6 +126,7 @@ def _other_chain(src):
     text = text.replace("from . import chain_kernel", "import sys; chain_kernel = sys.modules['other_chain_kernel']")
     module = types.ModuleType("other_chain")
     sys.modules["other_chain_kernel"] = kernel
+    sys.modules["other_chain"] = module  # its dataclass looks its module up
     exec(compile(text, str(base / "chain.py"), "exec"), module.__dict__)
     return module
 
