@@ -33,6 +33,9 @@ class InputError(HelixdynError, ValueError):
         self.message = message
         super().__init__(f"{field}: {message}" if field else message)
 
+    def __reduce__(self):  # pickled whole: a worker's error reaches the caller as it was raised
+        return type(self), (self.field, self.message)
+
 
 class ConvergenceError(HelixdynError, RuntimeError):
     """A numerical solver did not reach its tolerance."""

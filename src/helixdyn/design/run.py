@@ -36,7 +36,7 @@ def run_design(problem, *, workers=1, scheduler=None, progress=None, announce=No
     -------
     DesignResult
     """
-    from ..dynamics.parallel import check_workers, close, connect
+    from ..dynamics.parallel import check_workers, close, open_workers
     from .report_data import report_dataset
     from .result import DesignResult
 
@@ -57,7 +57,7 @@ def run_design(problem, *, workers=1, scheduler=None, progress=None, announce=No
                   "solves_per_candidate": evaluator.solves_per_candidate, "scheduler": scheduler,
                   "seconds": total * per_candidate / (0.9 * n if n > 1 else 1) + (3.0 if n > 1 else 0.0)})
     unit = space_filling(points, d, problem.seed)
-    client, cluster = connect(workers, scheduler)
+    client, cluster = open_workers(workers, scheduler)
     try:
         records, stages = _search(evaluator, unit, per_start, client, progress, total)
         elapsed = time.perf_counter() - start

@@ -4,8 +4,9 @@
 every task ``(i, args)`` and returns the results in task order:
 
 - ``workers=1`` and no scheduler: a plain loop in this process, no Dask imported at all;
-- ``workers=N`` (N > 1): a `LocalCluster` of N single-threaded worker processes on this machine;
-- ``scheduler="tcp://host:8786"``: an existing cluster.
+- ``workers=N`` (N > 1): N single-threaded worker processes on this machine (`local_pool.LocalPool`: forked
+  from a preloaded fork server, fed over pipes, no Dask);
+- ``scheduler="tcp://host:8786"``: an existing Dask cluster (`connect` also makes a local Dask `LocalCluster`).
 
 The shared objects (per-torque matrices, LTCA tables) enter the graph as tasks of their own, once each, and
 the tasks depend on them, so they travel once per worker that needs them, not once per task. They are not
@@ -14,7 +15,8 @@ machine gone) is replaced by recomputing them on another worker, and every task 
 task is pure and deterministic, so the results do not depend on the number of workers, the order in which
 they finish or the workers lost on the way. A ``KeyboardInterrupt`` cancels the outstanding tasks and closes
 the cluster before it propagates: the caller writes nothing; a cluster that fails as a whole (its scheduler
-gone) is a one-line `ClusterError`. Dask is an optional dependency (``pip install helixdyn[parallel]``).
+gone, local workers that keep dying) is a one-line `ClusterError`. Dask is an optional dependency (``pip install
+helixdyn[parallel]``), needed for a scheduler only.
 """
 from __future__ import annotations
 
@@ -23,7 +25,8 @@ import pickle
 from ..errors import HelixdynError, InputError
 from ..threads import usable_cores
 
-__all__ = ["map_blocks", "default_workers", "worker_count", "ClusterError", "CONNECT_TIMEOUT", "Connection"]
+__all__ = ["map_blocks", "default_workers", "worker_count", "ClusterError", "CONNECT_TIMEOUT", "Connection",
+           "open_workers"]
 
 
 class ClusterError(HelixdynError):
@@ -36,6 +39,9 @@ CONNECT_TIMEOUT = 3.0  # [s] to reach a given scheduler
 #: sweep then maps, zeroes and unmaps its work arrays — a third of a worker's CPU time in the kernel, and the reason
 #: two workers were slower than one. These keep blocks up to 32 MiB on the heap and trim only above 256 MiB.
 WORKER_MALLOC = {"MALLOC_TRIM_THRESHOLD_": str(256 << 20), "MALLOC_MMAP_THRESHOLD_": str(32 << 20)}
+#: the environment of the local workers without Dask (`local_pool`; their fork server's): one BLAS and OpenMP
+#: thread each, as Dask's nanny sets them, and `WORKER_MALLOC`
+WORKER_ENVIRON = {"OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", **WORKER_MALLOC}
 #: Dask settings of the local workers: no statistical profiler (it samples the task thread's stack from the
 #: worker's event loop every 10 ms, work no result needs; a tolerance study's worker spent 2.4 s of CPU on its
 #: event-loop thread against 4 s on its tasks, most of it the worker's start)
@@ -71,6 +77,23 @@ def _distributed():
     return distributed
 
 
+def open_workers(workers=1, scheduler=None, preload=()):
+    """(client, cluster) of a run: (None, None) in-process; a `local_pool.LocalPool` of `workers` processes forked
+    from the fork server with `preload` imported, and None, for local workers; a Dask client of the `scheduler`
+    (`connect`)."""
+    if scheduler is not None or check_workers(workers) == 1:
+        return connect(workers, scheduler, preload)
+    import multiprocessing
+
+    from .local_pool import LocalPool
+    method = WORKER_START if WORKER_START in multiprocessing.get_all_start_methods() else "spawn"
+    if method == WORKER_START:
+        _start_server(list(preload), WORKER_ENVIRON)
+        return LocalPool(workers, multiprocessing.get_context(method)), None
+    with _Environ(WORKER_ENVIRON):  # spawned workers start with it
+        return LocalPool(workers, multiprocessing.get_context(method)), None
+
+
 def connect(workers=1, scheduler=None, preload=()):
     """(client, cluster) for the settings; (None, None) for an in-process run. `preload`: modules the local
     workers' fork server imports before it forks them (`WORKER_START`; a module that fails to import is
@@ -103,21 +126,20 @@ def connect(workers=1, scheduler=None, preload=()):
 
 
 class Connection:
-    """A run's Dask client (`connect`), made so that the caller can work meanwhile: a given scheduler is
+    """A run's client (`open_workers`), made so that the caller can work meanwhile: a given scheduler is
     connected at once (an unreachable one fails before any work); local workers are started in a thread, so their
     fork server imports the `preload` and forks them while the caller computes what the tasks need (on two cores,
-    at the same time); in-process (one worker): no client. A missing dask fails at once in every case."""
+    at the same time); in-process (one worker): no client."""
 
     def __init__(self, workers=1, scheduler=None, preload=()):
         self._future, self._pair = None, (None, None)
         if scheduler is None and check_workers(workers) > 1:
-            _distributed()
             from concurrent.futures import ThreadPoolExecutor
             pool = ThreadPoolExecutor(1)
-            self._future = pool.submit(connect, workers, None, preload)
-            pool.shutdown(wait=False)  # the thread ends with connect; the future keeps its result
+            self._future = pool.submit(open_workers, workers, None, preload)
+            pool.shutdown(wait=False)  # the thread ends with open_workers; the future keeps its result
         else:
-            self._pair = connect(workers, scheduler, preload=preload)
+            self._pair = open_workers(workers, scheduler, preload=preload)
 
     def client(self):
         """The client, once the workers are up (None in-process); a failed start raises here."""
@@ -146,26 +168,44 @@ def _worker_start(preload, environ: dict) -> str:
     from distributed.utils import get_mp_context
     with dask.config.set({"distributed.worker.multiprocessing-method": WORKER_START}):
         get_mp_context()  # Dask's own preload list, set once; ours replaces it (the server has not started yet)
-    wanted = _server_preload(["distributed", *preload])
+    _start_server(["distributed", *preload], environ)
+    return WORKER_START
+
+
+def _start_server(preload: list, environ: dict) -> None:
+    """Start the fork server with `preload` (and the modules of the one running, `_server_preload`) and
+    `environ`, unless the running one has them all."""
+    import multiprocessing
+    wanted = _server_preload(preload)
     if wanted is None:  # the running server has imported them all
-        return WORKER_START
+        return
     multiprocessing.get_context(WORKER_START).set_forkserver_preload(wanted)
     # the server starts now, with the workers' environment: glibc and OpenBLAS read theirs once, when a process
-    # starts or numpy loads (in the server: its preload imports numpy), so Dask's `pre-spawn-environ`, set in a
-    # forked worker, would come too late (two BLAS threads per worker, spinning; glibc's default thresholds)
-    import os
+    # starts or numpy loads (in the server: its preload imports numpy), so an environment set in a forked worker
+    # would come too late (two BLAS threads per worker, spinning; glibc's default thresholds)
     from multiprocessing import forkserver
-    saved = {k: os.environ.get(k) for k in environ}
-    os.environ.update(environ)
-    try:
+    with _Environ(environ):
         forkserver.ensure_running()
-    finally:
-        for k, v in saved.items():
+
+
+class _Environ:
+    """This process's environment with `environ` set, restored after."""
+
+    def __init__(self, environ: dict):
+        self.environ = environ
+
+    def __enter__(self):
+        import os
+        self.saved = {k: os.environ.get(k) for k in self.environ}
+        os.environ.update(self.environ)
+
+    def __exit__(self, *exc):
+        import os
+        for k, v in self.saved.items():
             if v is None:
                 os.environ.pop(k, None)
             else:
                 os.environ[k] = v
-    return WORKER_START
 
 
 def _server_preload(wanted: list):
@@ -215,7 +255,7 @@ def map_blocks(function, shared, tasks, *, workers=1, scheduler=None, progress=N
     own = client is None
     cluster = None
     if own:
-        client, cluster = connect(workers, scheduler)
+        client, cluster = open_workers(workers, scheduler)
     if client is None:
         out = []
         for n, (i, args) in enumerate(tasks):
@@ -223,6 +263,15 @@ def map_blocks(function, shared, tasks, *, workers=1, scheduler=None, progress=N
             if progress is not None:
                 progress(n + 1, total)
         return out
+    from .local_pool import LocalPool, WorkerLost
+    if isinstance(client, LocalPool):
+        try:
+            return client.map(function, shared, tasks, progress)
+        except WorkerLost as exc:
+            raise ClusterError(f"the local workers failed during the run ({exc}); nothing was written") from None
+        finally:
+            if own:
+                close(client, cluster)
     distributed = _distributed()
     futures = []
     try:
@@ -290,6 +339,9 @@ def worker_count(client, workers) -> int:
     given scheduler."""
     if client is None:
         return int(workers)
+    from .local_pool import LocalPool
+    if isinstance(client, LocalPool):
+        return client.size
     try:
         return len(client.scheduler_info().get("workers", {}))
     except Exception:  # noqa: BLE001 - a cluster that stopped answering: unknown

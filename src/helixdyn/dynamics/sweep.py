@@ -46,7 +46,7 @@ BLOCK_SPEEDS = 16  # speeds per task (a block of one torque)
 
 #: the most speeds one sweep takes (a grid is counted before it is made)
 MAX_SPEEDS = 100_000
-#: what the local workers' fork server imports before forking them (`parallel.connect`): the blocks' code and the
+#: what the local workers' fork server imports before forking them (`parallel.open_workers`): the blocks' code and the
 #: compiled chain kernel, loaded (`chain_start`)
 SWEEP_PRELOAD = ("helixdyn.dynamics.sweep", "helixdyn.dynamics.base_receptance", "helixdyn.dynamics.nonlinear_sweep",
                  "helixdyn.dynamics.chain_start")

@@ -174,21 +174,22 @@ def run_tolerance_study(pair, tolerances: ToleranceModel, torques=None, samples:
     return ToleranceStudy(ds, error_sets=[d.errors for d in drawn], design=design)
 
 
-#: what the local workers' fork server imports before forking them (`dynamics.parallel.connect`): the tasks' code
+#: what the local workers' fork server imports before forking them (`dynamics.parallel.open_workers`): the tasks' code
 #: and the compiled contact solver's machine code, so no worker imports or loads them again
 WORKER_PRELOAD = ("helixdyn.tolerance.study", "helixdyn.contact.compiled_start")
 
 
 def _early_cluster(workers, scheduler):
-    """A future of the (client, cluster) of `workers` local Dask workers, started at once in a thread so that the
-    workers start while this process builds the grid and times the first sample; None in-process or "auto"."""
+    """A future of the (client, cluster) of `workers` local workers (`parallel.open_workers`), started at once in a
+    thread so that the workers start while this process builds the grid and times the first sample; None
+    in-process or "auto"."""
     if scheduler is not None or workers == "auto" or workers == 1:
         return None
     from concurrent.futures import ThreadPoolExecutor
 
-    from ..dynamics.parallel import connect
+    from ..dynamics.parallel import open_workers
     pool = ThreadPoolExecutor(1)
-    future = pool.submit(connect, workers, preload=WORKER_PRELOAD)
+    future = pool.submit(open_workers, workers, preload=WORKER_PRELOAD)
     pool.shutdown(wait=False)  # the thread ends with connect; the future keeps its result
     return future
 
