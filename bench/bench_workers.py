@@ -55,9 +55,8 @@ def task():
     return r.ru_utime + r.ru_stime
 
 if __name__ == "__main__":
-    from helixdyn.tolerance.study import WORKER_PRELOAD
     t = time.perf_counter()
-    client, cluster = parallel.connect(2, preload=WORKER_PRELOAD)
+    client, cluster = parallel.connect(2, preload=parallel.PRELOAD["tolerance"])
     cpu = client.run(task)
     print(time.perf_counter() - t, max(cpu.values()))
     parallel.close(client, cluster)

@@ -81,8 +81,8 @@ def loaded():
     return ("helixdyn.dynamics.nonlinear_sweep" in sys.modules, loop is not None and len(loop.run_period.signatures))
 
 if __name__ == "__main__":
-    from helixdyn.dynamics.sweep import NONLINEAR_PRELOAD
-    client, cluster = connect(2, preload=NONLINEAR_PRELOAD)
+    from helixdyn.dynamics.parallel import PRELOAD
+    client, cluster = connect(2, preload=PRELOAD["nonlinear"])
     try:
         print(sorted(client.run(loaded).values()))
     finally:

@@ -94,11 +94,10 @@ def loaded():
     return ("helixdyn.tolerance.study" in sys.modules, solver is not None and len(solver.solve_torques.signatures))
 
 if __name__ == "__main__":
-    from helixdyn.tolerance.study import WORKER_PRELOAD
+    from helixdyn.dynamics.parallel import PRELOAD
     if sys.argv[1:] == ["after-sweep"]:  # a study's sweep first: its server has the sweep's preload only
-        from helixdyn.dynamics.sweep import SWEEP_PRELOAD
-        close(*connect(2, preload=SWEEP_PRELOAD))
-    client, cluster = connect(2, preload=WORKER_PRELOAD)
+        close(*connect(2, preload=PRELOAD["sweep"]))
+    client, cluster = connect(2, preload=PRELOAD["tolerance"])
     try:
         print(sorted(client.run(loaded).values()))
     finally:

@@ -22,10 +22,10 @@ def add_out_argument(parser) -> None:
 
 
 def add_dask_arguments(parser, default_workers: str) -> None:
-    """Add ``--workers N`` (a local Dask cluster; `default_workers` says what happens without it) and
+    """Add ``--workers N`` (local worker processes; `default_workers` says what happens without it) and
     ``--scheduler ADDR`` (an existing cluster)."""
     parser.add_argument("--workers", type=int, metavar="N",
-                        help=f"Dask LocalCluster with N worker processes; 1 runs in this process without Dask "
+                        help=f"N local worker processes; 1 runs in this process "
                              f"(default: {default_workers})")
     parser.add_argument("--scheduler", metavar="ADDR",
                         help="address of an existing Dask scheduler (tcp://host:8786)")
@@ -36,7 +36,7 @@ WORKERS_DEFAULT = "one per core when the work takes more than 20 s in one proces
 
 
 def auto_workers(serial_seconds: float) -> int:
-    """The default of ``--workers`` (`WORKERS_DEFAULT`): a local cluster (~3 s to start) only for work that takes
+    """The default of ``--workers`` (`WORKERS_DEFAULT`): local workers (~1 s to start) only for work that takes
     longer than `helixdyn.tolerance.study.AUTO_PARALLEL_SECONDS` in one process."""
     from ..dynamics.parallel import default_workers
     from ..tolerance.study import AUTO_PARALLEL_SECONDS

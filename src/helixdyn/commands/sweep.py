@@ -81,6 +81,9 @@ def run_name(errors: str, mesh: str, mesh_stiffness: str = "secant") -> str:
 
 def run(args) -> int:
     """Run ``helixdyn sweep`` with parsed arguments; returns the exit code."""
+    from ..dynamics.parallel import PRELOAD, prepare_workers
+    # the workers' fork server imports the sweep's code on the other core while this process imports its own
+    prepare_workers(args.workers, args.scheduler, PRELOAD["nonlinear" if args.mesh == "nonlinear" else "sweep"])
     from ..case import load_case
     from ..dynamics.sweep import run_sweep, speed_grid
     from ..errors import InputError, renamed
@@ -111,6 +114,8 @@ def run(args) -> int:
     cycle = {"cycle_samples": samples, "mesh_periods": periods}
     workers = args.workers if args.workers is not None else auto_workers(
         sweep_cost(case, speeds.size, len(torques), args.mesh, 1, **cycle).seconds)
+    if args.workers is None:  # chosen now: the server starts while the LTCA runs
+        prepare_workers(workers, args.scheduler, PRELOAD["nonlinear" if args.mesh == "nonlinear" else "sweep"])
     folder = out_dir(args, case, run_name(errors, args.mesh, args.mesh_stiffness))
     manifest = {"command": "sweep", "case": case.name, "case_source": case.source, "errors": errors,
                 "mesh": args.mesh, "mesh_stiffness": args.mesh_stiffness,

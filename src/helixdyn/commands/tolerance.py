@@ -86,6 +86,9 @@ def run(args) -> int:
     (`_inputs`: torques, model, tolerances, design), the checks of the counts, the study (`_solve`) and the
     files (`_write`)."""
     from ..case import load_case
+    from ..dynamics.parallel import PRELOAD, prepare_workers
+    # the workers' fork server imports the study's code on the other core while this process imports its own
+    prepare_workers(args.workers, args.scheduler, PRELOAD["tolerance"])
 
     case = load_case(args.case)
     pair, torques, model, tolerances, design = _inputs(case, args)

@@ -21,7 +21,7 @@ def run_design(problem, *, workers=1, scheduler=None, progress=None, announce=No
     problem : DesignProblem
         Variables, load spectrum, objective, limits, robust mode, search budget.
     workers : int
-        1: in this process; N > 1: a local Dask cluster of N processes.
+        1: in this process; N > 1: N local worker processes (`parallel.open_workers`).
     scheduler : str, optional
         Address of an existing Dask scheduler (then `workers` is not used).
     progress : callable, optional

@@ -2,7 +2,7 @@
 
 Importing this module solves one three-DOF chain through `chain.solve_chains` with the compiled kernel
 (`chain_kernel`, the argument types a sweep passes), so that numba loads its machine code from the on-disk cache
-(or, on a new installation, compiles it, once). `sweep.SWEEP_PRELOAD` names it in the fork server's preload:
+(or, on a new installation, compiles it, once). `parallel.PRELOAD` names it in the fork server's preload:
 every worker forked from the server then starts with the code loaded, instead of importing numba and loading
 the kernel itself (~0.9 s of CPU per worker, measured with py-spy on a 7-torque sweep). Without numba the import
 fails, and the fork server skips it; with ``HELIXDYN_CHAIN_SOLVER=numpy`` nothing is loaded, and a value it does

@@ -2,7 +2,7 @@
 
 Importing this module runs one two-step period of `nonlinear_compiled.run_period` with the argument types a
 nonlinear sweep passes, so that numba loads its machine code from the on-disk cache (or, on a new installation,
-compiles it, once). `sweep.SWEEP_PRELOAD` names it in the fork server's preload, as `chain_start` for the chain
+compiles it, once). `parallel.PRELOAD` names it in the fork server's preload, as `chain_start` for the chain
 kernel: every worker forked from the server then starts with the loop loaded, instead of loading it itself
 (~0.6 s of CPU per worker). Without numba the import fails, and the fork server skips it.
 """

@@ -21,12 +21,13 @@ helixdyn[parallel]``), needed for a scheduler only.
 from __future__ import annotations
 
 import pickle
+import threading
 
 from ..errors import HelixdynError, InputError
 from ..threads import usable_cores
 
 __all__ = ["map_blocks", "default_workers", "worker_count", "ClusterError", "CONNECT_TIMEOUT", "Connection",
-           "open_workers"]
+           "open_workers", "prepare_workers", "PRELOAD"]
 
 
 class ClusterError(HelixdynError):
@@ -50,6 +51,16 @@ WORKER_CONFIG = {"distributed.worker.profile.enabled": False}
 #: `preload`) once, instead of Dask's default ``spawn``, where every worker imports them anew (bench/bench_workers.py:
 #: ~2.4 s of imports and ~0.9 s loading numba's compiled contact solver, per worker)
 WORKER_START = "forkserver"
+#: what the local workers' fork server imports before forking them, per kind of run: the tasks' code and the
+#: compiled kernels' machine code, loaded (`chain_start`, `nonlinear_start`, `contact.compiled_start`); for the
+#: nonlinear mesh its tasks' code and step loop (not the linear sweep's modules and chain kernel). Named here, so
+#: that a command can start the server (`prepare_workers`) before it imports any of them.
+PRELOAD = {
+    "sweep": ("helixdyn.dynamics.sweep", "helixdyn.dynamics.base_receptance", "helixdyn.dynamics.nonlinear_sweep",
+              "helixdyn.dynamics.chain_start"),
+    "nonlinear": ("helixdyn.dynamics.nonlinear_sweep", "helixdyn.dynamics.nonlinear_start"),
+    "tolerance": ("helixdyn.tolerance.study", "helixdyn.contact.compiled_start"),
+}
 
 
 def default_workers() -> int:
@@ -75,6 +86,16 @@ def _distributed():
         raise InputError("workers", "parallel runs need dask.distributed: pip install 'helixdyn[parallel]' "
                                    "(or use workers=1)") from None
     return distributed
+
+
+def prepare_workers(workers, scheduler, preload) -> None:
+    """Start the local workers' fork server with `preload` now, for a run of `workers` > 1 local workers (nothing
+    otherwise): it imports the tasks' code on the second core while this process imports its own and sets up the
+    run, and `open_workers` later forks the workers at once (~1 s of imports sooner than from `Connection`)."""
+    import multiprocessing
+    if scheduler is None and workers is not None and workers > 1 \
+            and WORKER_START in multiprocessing.get_all_start_methods():
+        _start_server(list(preload), WORKER_ENVIRON)
 
 
 def open_workers(workers=1, scheduler=None, preload=()):
@@ -174,18 +195,22 @@ def _worker_start(preload, environ: dict) -> str:
 
 def _start_server(preload: list, environ: dict) -> None:
     """Start the fork server with `preload` (and the modules of the one running, `_server_preload`) and
-    `environ`, unless the running one has them all."""
+    `environ`, unless the running one has them all (one thread at a time: `Connection` calls it from its own)."""
     import multiprocessing
-    wanted = _server_preload(preload)
-    if wanted is None:  # the running server has imported them all
-        return
-    multiprocessing.get_context(WORKER_START).set_forkserver_preload(wanted)
-    # the server starts now, with the workers' environment: glibc and OpenBLAS read theirs once, when a process
-    # starts or numpy loads (in the server: its preload imports numpy), so an environment set in a forked worker
-    # would come too late (two BLAS threads per worker, spinning; glibc's default thresholds)
     from multiprocessing import forkserver
-    with _Environ(environ):
-        forkserver.ensure_running()
+    with _SERVER_LOCK:
+        wanted = _server_preload(preload)
+        if wanted is None:  # the running server has imported them all
+            return
+        multiprocessing.get_context(WORKER_START).set_forkserver_preload(wanted)
+        # the server starts now, with the workers' environment: glibc and OpenBLAS read theirs once, when a process
+        # starts or numpy loads (in the server: its preload imports numpy), so an environment set in a forked
+        # worker would come too late (two BLAS threads per worker, spinning; glibc's default thresholds)
+        with _Environ(environ):
+            forkserver.ensure_running()
+
+
+_SERVER_LOCK = threading.Lock()
 
 
 class _Environ:

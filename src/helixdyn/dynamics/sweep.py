@@ -46,13 +46,6 @@ BLOCK_SPEEDS = 16  # speeds per task (a block of one torque)
 
 #: the most speeds one sweep takes (a grid is counted before it is made)
 MAX_SPEEDS = 100_000
-#: what the local workers' fork server imports before forking them (`parallel.open_workers`): the blocks' code and the
-#: compiled chain kernel, loaded (`chain_start`)
-SWEEP_PRELOAD = ("helixdyn.dynamics.sweep", "helixdyn.dynamics.base_receptance", "helixdyn.dynamics.nonlinear_sweep",
-                 "helixdyn.dynamics.chain_start")
-#: the same for the nonlinear mesh: its tasks' code and its compiled step loop, loaded (`nonlinear_start`; the
-#: linear sweep's modules and chain kernel are not needed there)
-NONLINEAR_PRELOAD = ("helixdyn.dynamics.nonlinear_sweep", "helixdyn.dynamics.nonlinear_start")
 
 
 def speed_grid(start, stop, step) -> np.ndarray:
@@ -126,7 +119,7 @@ def run_sweep(case, speeds_rpm=None, torques=None, errors="short", mesh="linear"
         ``nonlinear``: mesh force from the LTCA's force–approach relation with contact loss, integrated in
         time upwards and downwards in speed (`nonlinear_sweep.sweep_nonlinear`).
     workers : int
-        1: in this process (no Dask); N > 1: a Dask LocalCluster of N worker processes.
+        1: in this process; N > 1: N local worker processes (`parallel.open_workers`, no Dask).
     scheduler : str, optional
         Address of an existing Dask scheduler; overrides ``workers``.
     harmonics : int, optional
@@ -168,7 +161,7 @@ def run_sweep(case, speeds_rpm=None, torques=None, errors="short", mesh="linear"
         nonlinear mesh); see the module doc for the variables.
     """
     from ..case import load_case
-    from .parallel import Connection, check_workers
+    from .parallel import PRELOAD, Connection, check_workers
 
     if isinstance(case, str):
         case = load_case(case)
@@ -196,7 +189,7 @@ def run_sweep(case, speeds_rpm=None, torques=None, errors="short", mesh="linear"
     es = case.errors(errors) if not hasattr(errors, "pinion") else errors
     # before any work: an unreachable scheduler fails at once; local workers fork with the blocks' code imported,
     # started in a thread while this process runs the LTCA and builds the contexts (`parallel.Connection`)
-    cluster = Connection(workers, scheduler, NONLINEAR_PRELOAD if mesh == "nonlinear" else SWEEP_PRELOAD)
+    cluster = Connection(workers, scheduler, PRELOAD["nonlinear" if mesh == "nonlinear" else "sweep"])
     try:
         if mesh == "nonlinear":
             from .nonlinear_sweep import sweep_nonlinear

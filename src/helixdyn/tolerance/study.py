@@ -42,7 +42,7 @@ from .sampling import ToleranceModel, on_design, sample_error_sets
 #: samples per task: small enough that N workers finish within about one block of each other (a sample of the
 #: paper's hunting cycle is ~0.5 s with the compiled contact solver), large enough to outlast a task's overhead
 BLOCK_SAMPLES = 2
-#: ``workers="auto"`` starts a local Dask cluster (~3 s) only for work longer than this in one process [s]
+#: ``workers="auto"`` starts local workers only for work longer than this in one process [s]
 AUTO_PARALLEL_SECONDS = 20.0
 #: positions of the cycle beyond which the dynamics are refused: the response keeps up to 4 x N/2 harmonics,
 #: and the dense harmonic balance of 2048 positions is ~1 GiB
@@ -89,8 +89,9 @@ def run_tolerance_study(pair, tolerances: ToleranceModel, torques=None, samples:
     seed : int
         Seed of the draws (sample i is the same for every number of samples).
     workers : int or "auto"
-        1: in-process; N > 1: a local Dask cluster of N processes; ``"auto"``: one per core when the samples
-        would take more than `AUTO_PARALLEL_SECONDS` in one process (timed on the first drawn sample), else 1.
+        1: in-process; N > 1: N local worker processes (`parallel.open_workers`); ``"auto"``: one per core when
+        the samples would take more than `AUTO_PARALLEL_SECONDS` in one process (timed on the first drawn sample),
+        else 1.
     scheduler : str, optional
         Address of an existing Dask scheduler (then `workers` is not used).
     block : int
@@ -174,11 +175,6 @@ def run_tolerance_study(pair, tolerances: ToleranceModel, torques=None, samples:
     return ToleranceStudy(ds, error_sets=[d.errors for d in drawn], design=design)
 
 
-#: what the local workers' fork server imports before forking them (`dynamics.parallel.open_workers`): the tasks' code
-#: and the compiled contact solver's machine code, so no worker imports or loads them again
-WORKER_PRELOAD = ("helixdyn.tolerance.study", "helixdyn.contact.compiled_start")
-
-
 def _early_cluster(workers, scheduler):
     """A future of the (client, cluster) of `workers` local workers (`parallel.open_workers`), started at once in a
     thread so that the workers start while this process builds the grid and times the first sample; None
@@ -187,9 +183,9 @@ def _early_cluster(workers, scheduler):
         return None
     from concurrent.futures import ThreadPoolExecutor
 
-    from ..dynamics.parallel import open_workers
+    from ..dynamics.parallel import PRELOAD, open_workers
     pool = ThreadPoolExecutor(1)
-    future = pool.submit(open_workers, workers, preload=WORKER_PRELOAD)
+    future = pool.submit(open_workers, workers, preload=PRELOAD["tolerance"])
     pool.shutdown(wait=False)  # the thread ends with connect; the future keeps its result
     return future
 
