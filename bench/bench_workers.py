@@ -16,9 +16,11 @@ Rows, each measured in this run (the machine's load is recorded before and after
   (d) ``sweep7``: the same 3601 speeds at the sweep's 7 default torques, the same three.
 Each whole process: wall time, and CPU time of the process and every process under it (workers forked from a
 server are not children of the command, so the tree is sampled with psutil every 0.1 s; the last sample of each
-process is counted). Speed-up = wall(1) / wall(2), efficiency = speed-up / 2. ``--against DIR``: every command
-also run from the tree DIR (a checkout of another commit, ``git worktree add DIR <commit>``: its ``src`` first on
-PYTHONPATH), interleaved with this tree's, each row then also under ``against`` (printed, not rendered).
+process is counted), with the command's own CPU time (its serial part and feeding the workers) and that of its
+busiest other process (a worker) apart: on free cores, wall(2) is about their sum. Speed-up = wall(1) / wall(2),
+efficiency = speed-up / 2. ``--against DIR``: every command also run from the tree DIR (a checkout of another
+commit, ``git worktree add DIR <commit>``: its ``src`` first on PYTHONPATH), interleaved with this tree's, each
+row then also under ``against`` (printed, not rendered).
 docs/benchmarks.md's table ``benchmarks-workers`` is rendered from the newest file in bench/measurements/workers/.
 """
 from __future__ import annotations
@@ -90,15 +92,20 @@ def _pairs(name: str, args: list, repeat: int, exe: str, tmp: str, default=False
             for tree, where in trees.items():
                 out = os.path.join(tmp, f"{name.split()[0]}-{tree}-{w}-{i}")
                 chosen = [] if w == "default" else ["--workers", str(w)]
-                wall, cpu, code = tree_run([exe, *args, "--no-figures", *chosen, "--out", out], env=_tree_env(where))
+                procs = {}
+                wall, cpu, code = tree_run([exe, *args, "--no-figures", *chosen, "--out", out], env=_tree_env(where),
+                                           processes=procs)
                 if code != 0:
                     sys.exit(f"{name} --workers {w} ({tree} tree) failed with exit code {code}")
-                run = {"wall_s": wall, "cpu_s": cpu}
+                # the command's own CPU (its serial part, plus feeding the workers) and its busiest other process
+                run = {"wall_s": wall, "cpu_s": cpu, "main_cpu_s": procs.get("main", 0.0),
+                       "largest_other_cpu_s": max([c for p, c in procs.items() if p != "main"], default=0.0)}
                 if w == "default":  # what the command chose (its manifest)
                     manifest = next(Path(out).rglob("run.json"))  # <out>/<case>/<run name>/run.json
                     run["workers"] = json.loads(manifest.read_text(encoding="utf-8"))["workers"]
                 runs[(tree, w)].append(run)
-                print(f"{name} --workers {w} ({tree} tree): {wall:.1f} s wall, {cpu:.1f} s CPU (load "
+                print(f"{name} --workers {w} ({tree} tree): {wall:.1f} s wall, {cpu:.1f} s CPU (command "
+                      f"{run['main_cpu_s']:.1f} s, busiest other process {run['largest_other_cpu_s']:.1f} s; load "
                       f"{os.getloadavg()[0]:.2f})" + (f", chose {run['workers']}" if "workers" in run else ""),
                       flush=True)
 

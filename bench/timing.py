@@ -88,10 +88,11 @@ def write_measurements(kind: str, data: dict, out=None):
     return path
 
 
-def tree_run(cmd, cwd=None, env=None, stderr=None) -> tuple[float, float, int]:
+def tree_run(cmd, cwd=None, env=None, stderr=None, processes=None) -> tuple[float, float, int]:
     """(wall [s], CPU [s] of the process and every process under it, exit code) of `cmd`: the tree is sampled with
     psutil every 0.1 s (workers forked from a server are not children of the command), the last sample of each
-    process counted. `stderr`: a file for the command's standard error (default: discarded)."""
+    process counted. `stderr`: a file for the command's standard error (default: discarded). `processes`: a dict
+    filled with each process's CPU [s], the command's own under ``"main"``."""
     import subprocess
     import threading
 
@@ -118,6 +119,8 @@ def tree_run(cmd, cwd=None, env=None, stderr=None) -> tuple[float, float, int]:
     wall = time.perf_counter() - t
     done.set()
     watcher.join()
+    if processes is not None:
+        processes.update({("main" if pid == proc.pid else pid): c for pid, c in seen.items()})
     return wall, sum(seen.values()), code
 
 

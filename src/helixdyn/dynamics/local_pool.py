@@ -40,12 +40,17 @@ def _serve(conn) -> None:
             return
         kind = message[0]
         if kind == "shared":
-            shared[message[1]] = pickle.loads(message[2])
+            try:
+                shared[message[1]] = pickle.loads(message[2])
+            except Exception as exc:  # noqa: BLE001 - raised by the tasks that need it
+                shared[message[1]] = _Unreadable(exc)
         elif kind == "forget":
             shared.clear()
         elif kind == "task":
             _, n, function, key, args = message
             try:
+                if isinstance(shared[key], _Unreadable):
+                    raise shared[key].error
                 reply = (n, True, pickle.dumps(function(shared[key], *args), protocol=pickle.HIGHEST_PROTOCOL))
             except BaseException as exc:  # noqa: BLE001 - the caller raises it
                 reply = (n, False, _pickled_error(exc))
@@ -53,6 +58,13 @@ def _serve(conn) -> None:
                 conn.send_bytes(pickle.dumps(reply, protocol=pickle.HIGHEST_PROTOCOL))
             except OSError:  # the caller stopped meanwhile (an error, Ctrl-C): nothing to answer
                 return
+
+
+class _Unreadable:
+    """A shared object the worker could not unpickle, and why."""
+
+    def __init__(self, error: BaseException):
+        self.error = error
 
 
 def _pickled_error(exc: BaseException) -> bytes:
@@ -102,18 +114,25 @@ class LocalPool:
 
         tasks = list(tasks)
         blobs = [pickle.dumps(obj, protocol=pickle.HIGHEST_PROTOCOL) for obj in shared]  # once, for every worker
-        for w in self._workers:
-            self._send_shared(w, blobs)
         out, got = [None] * len(tasks), [False] * len(tasks)
         queue, tries, done = deque(range(len(tasks))), [0] * len(tasks), 0
         try:
+            for w in list(self._workers):
+                try:
+                    self._send_shared(w, blobs)
+                except OSError:  # a worker that died meanwhile
+                    self._replace(w, blobs, queue, tries)
             while done < len(tasks):
-                for w in self._workers:
+                for k, w in enumerate(self._workers):
                     while queue and len(w.tasks) < DEPTH:
                         n = queue.popleft()
                         i, args = tasks[n]
                         w.tasks.append(n)
-                        w.send(("task", n, function, i, args))
+                        try:
+                            w.send(("task", n, function, i, args))
+                        except OSError:  # the worker died: a new one, the tasks it held again
+                            self._replace(w, blobs, queue, tries)
+                            w = self._workers[k]
                 busy = {w.conn: w for w in self._workers if w.tasks}
                 for conn in wait(list(busy)):
                     w = busy[conn]
@@ -142,6 +161,8 @@ class LocalPool:
             w.send(("shared", key, blob))
 
     def _replace(self, w: _Worker, blobs, queue, tries) -> None:
+        """A new worker in the place of `w`, which died: it gets the shared objects, `w`'s tasks go back first in
+        the `queue` (a `WorkerLost` once one of them has lost its worker more than `RETRIES` times)."""
         lost, w.tasks = w.tasks, []
         w.stop()
         w.process.join(timeout=5)
