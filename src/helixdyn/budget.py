@@ -38,6 +38,9 @@ RATES = {
     "chain_solve": 1.0e-4,  # the structure without its mesh at one (harmonic, speed), ~200 DOF (numpy: 150 µs)
     "newmark_step_dof": 2.0e-8,  # one Newmark step per DOF (rank-one update)
     "start": 3.0,  # process start, imports, writing [s]
+    # local workers (`dynamics.local_pool`) beyond the run's own start: their fork server imports the tasks' code on
+    # the other core while the run sets up, and the run waited 0.1-0.3 s for them (7 x 3601 map)
+    "workers_start": 0.5,
 }
 #: the H at which RATES["sweep_point"] was measured (`response_harmonics` of the paper case's short-term set)
 SWEEP_POINT_HARMONICS = 62
@@ -292,7 +295,8 @@ def sweep_cost(case, speeds: int, torques: int, mesh: str = "linear", workers: i
     tables = positions * points * 8.0 * (5 + 6 * torques) * (1.0 if error_estimate else 0.7)
     memory = (speeds * torques * 8.0 * 400 + torques * 8.0 * n**2 * 30 + tables
               + (block + balance + poles) * max(1, min(workers, 2)))
-    return Estimate(seconds + RATES["start"] + 2.0 * (workers > 1), BASE_MEMORY * (1 + (workers > 1)) + memory,
+    return Estimate(seconds + RATES["start"] + RATES["workers_start"] * (workers > 1),
+                    BASE_MEMORY * (1 + (workers > 1)) + memory,
                     f"sweep: {speeds:,} speeds x {torques} torque(s), {n:,} DOF, {mesh} mesh, {2 * h + 1:,} "
                     "harmonic terms",
                     f"a larger --speed-rpm step or fewer torques; {SHORTER_CYCLE}")
@@ -355,7 +359,7 @@ def design_cost(problem, workers: int = 1) -> Estimate:
     if problem.speeds_rpm is not None:  # the dynamic objectives: a sweep of every evaluated error set
         seconds += evaluated * sweep_cost(problem.case, len(problem.speeds_rpm), n_t).seconds / parallel
     memory = (BASE_MEMORY + grid_memory) * (1 + max(workers, 1) * (workers > 1)) + evaluated * n_t * 8.0 * 40
-    return Estimate(seconds + RATES["start"] + 2.0 * (workers > 1), memory,
+    return Estimate(seconds + RATES["start"] + RATES["workers_start"] * (workers > 1), memory,
                     f"design: {candidates:,} candidates x {sets:,} error set{'s' * (sets != 1)} x {n_t} torque(s)"
                     f"{speeds} x {positions:,} positions, {points} contact points each",
                     "fewer --candidates, --draws or --positions, or --nominal")
