@@ -106,6 +106,7 @@ class LocalPool:
 
     @property
     def size(self) -> int:
+        """The number of worker processes."""
         return len(self._workers)
 
     def map(self, function, shared, tasks, progress=None) -> list:
