@@ -143,6 +143,13 @@ class Chains(list):
             self._packed = (at, *(cat[k] for k in names[:9]), slots, *(cat[k] for k in names[9:]), cat["source"])
         return self._packed
 
+    def work_shape(self):
+        """(most slots, most DOFs) of a chain: the compiled kernel's work arrays' sizes, found once."""
+        if getattr(self, "_work_shape", None) is None:
+            packed = self.packed()
+            self._work_shape = (int(packed[10].max()), int(np.diff(packed[0][:, 0]).max()))
+        return self._work_shape
+
     def rows(self):
         """The chains' ``rows`` concatenated (`solve_into`'s columns), made once."""
         if getattr(self, "_rows", None) is None:
@@ -288,10 +295,10 @@ def _pairs(w, omega):
 def _compiled(kernel, chain_list, w, omega, x, place):
     """The compiled kernel's solves of every chain into x[:, place[rows of the chain]]: the flags (chain, N) of the
     solves to redo."""
-    packed = (chain_list if isinstance(chain_list, Chains) else Chains(chain_list)).packed()
-    at = packed[0]
+    chain_list = chain_list if isinstance(chain_list, Chains) else Chains(chain_list)
+    packed = chain_list.packed()
     lanes = min(kernel.LANES, max(-(-w.size // kernel.VECTOR), 1) * kernel.VECTOR)  # a short batch: a short stride
-    work = _work(int(packed[10].max()), int(np.diff(at[:, 0]).max()), lanes)
+    work = _work(*chain_list.work_shape(), lanes)
     return kernel.solve_chains(*packed, w, omega, place, x, RESIDUAL_TOLERANCE, *work)
 
 

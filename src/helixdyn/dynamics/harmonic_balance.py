@@ -148,23 +148,24 @@ def _chain_receptances(s, w, u):
     residual, a sparse LU where it fails); returns the full residual ‖D_n u_n − V‖ / ‖V‖ at the lowest and
     highest harmonic (the chains' assembly into u checked)."""
     from .chain import solve_into
-    chain_list, KMC = s.derived("receptance_chains", _setup_chains)
+    chain_list, KMC, v_norm = s.derived("receptance_chains", _setup_chains)
     solve_into(chain_list, w, s.speed, u)
     n = s.n_free
     probe = [0, w.size - 1] if w.size > 1 else [0]  # every solve's own residual is checked by the chain kernel
     y = (KMC @ np.ascontiguousarray(u[probe].T).view(float)).view(complex)  # K u, M u, C u at once
     wp = w[probe]
     r = y[:n] - y[n:2 * n] * (wp * wp) + y[2 * n:] * (1j * wp) - s.V[:, None]
-    return float(np.max(np.linalg.norm(r, axis=0)) / np.linalg.norm(s.V))
+    return float(np.max(np.linalg.norm(r, axis=0)) / v_norm)
 
 
 def _setup_chains(s):
-    """The chains of D_n that V touches (`chain.chains`, a static elimination order) and K̄, M, C_t stacked (3n × n,
-    for the residual check), once per system (`DynamicSystem.derived`)."""
+    """The chains of D_n that V touches (`chain.chains`, a static elimination order), K̄, M, C_t stacked (3n × n,
+    for the residual check) and ‖V‖, once per system (`DynamicSystem.derived`)."""
     from .chain import chains
     K, M, C = s.K_mean.tocsr(), s.M.tocsr(), s.C_total.tocsr()
     G = s.G if s.G is not None else sp.csr_matrix(M.shape)
-    return chains(K.tocsc(), M.tocsc(), (C - s.speed * G).tocsc(), G.tocsc(), s.V), sp.vstack([K, M, C]).tocsr()
+    return (chains(K.tocsc(), M.tocsc(), (C - s.speed * G).tocsc(), G.tocsc(), s.V), sp.vstack([K, M, C]).tocsr(),
+            np.linalg.norm(s.V))
 
 
 def solve_harmonic_balance(system, harmonics=None, samples_per_period=None, stability=True) -> PeriodicResponse:
@@ -213,7 +214,7 @@ def solve_harmonic_balance(system, harmonics=None, samples_per_period=None, stab
     dh[1, :H + 1] *= iw
     dte, ddte = np.fft.irfft(dh, n_t, axis=1)
     W = k * (dte - em) + c_m * ddte
-    W_positions = position_force(s.mesh, delta, w0, c_m, grid=grid)
+    W_positions = position_force(s.mesh, delta, w0, c_m, grid=grid, record=(dte, ddte))  # the same transform
     w_min = float(W_positions.min())
     amp = np.abs(delta[1:])
     tail = float(amp[-1] / amp.max()) if amp.size and amp.max() > 0 else 0.0

@@ -79,22 +79,27 @@ def position_grid(series, harmonics):
     return step, k, e
 
 
-def position_force(series, delta, rate_factor, damping, *, grid=False):
+def position_force(series, delta, rate_factor, damping, *, grid=False, record=None):
     """W = k_m (δ − e_m) + c_m δ̇ [N] at the LTCA positions of `series` (`MeshSeries.position_angles`) from the
     one-sided harmonics δ_n (n = 0..H, e^{i n ω₀ t}) of the mesh deflection [m]; ``rate_factor`` = ω₀ [rad/s]
     (δ̇_n = i n ω₀ δ_n), ``damping`` c_m [N s/m]. Positions on the uniform grid j·period/N (an LTCA table) are
     read from an inverse FFT on a multiple of that grid (O(H log H)); other angles are summed directly.
-    ``grid``: `position_grid` (series, H) when the caller keeps it (default: computed here)."""
+    ``grid``: `position_grid` (series, H) when the caller keeps it (default: computed here). ``record``: (δ, δ̇)
+    sampled uniformly over one period from the same harmonics, as this inverse FFT makes them (`irfft` of δ_n and
+    i n ω₀ δ_n): read at the positions, not transformed again, when its length is the grid's."""
     n = np.arange(len(delta))
     if grid is False:
         grid = position_grid(series, n.size - 1)
     if grid is not None:
         step, k, e = grid
         M = k.size * step
-        y = np.zeros((2, M // 2 + 1), complex)
-        y[:, :n.size] = np.asarray(delta) * M
-        y[1, :n.size] *= 1j * rate_factor * n
-        d, dd = np.fft.irfft(y, M, axis=1)[:, ::step]
+        if record is not None and len(record[0]) == M:
+            d, dd = record[0][::step], record[1][::step]
+        else:
+            y = np.zeros((2, M // 2 + 1), complex)
+            y[:, :n.size] = np.asarray(delta) * M
+            y[1, :n.size] *= 1j * rate_factor * n
+            d, dd = np.fft.irfft(y, M, axis=1)[:, ::step]
         return k * (d - e) + damping * dd
     angle = np.asarray(series.position_angles(), float)
     w = np.where(n == 0, 1.0, 2.0) * np.asarray(delta)
