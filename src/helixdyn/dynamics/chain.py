@@ -344,7 +344,7 @@ def solve_into(chain_list, w, omega, out, *, solves=None) -> int:
     chain_list = chain_list if isinstance(chain_list, Chains) else Chains(chain_list)
     flags = _compiled(kernel, chain_list, w, omega, out, chain_list.rows())
     redone = 0
-    for ch, bad in zip(chain_list, flags):
+    for ch, bad in zip(chain_list, flags if flags.any() else ()):
         for n in np.flatnonzero(bad):
             out[n, ch.rows] = _redo(ch, w[n], omega[n])
             redone += 1

@@ -154,8 +154,13 @@ def _chain_receptances(s, w, u):
     probe = [0, w.size - 1] if w.size > 1 else [0]  # every solve's own residual is checked by the chain kernel
     y = (KMC @ np.ascontiguousarray(u[probe].T).view(float)).view(complex)  # K u, M u, C u at once
     wp = w[probe]
-    r = y[:n] - y[n:2 * n] * (wp * wp) + y[2 * n:] * (1j * wp) - s.V[:, None]
-    return float(np.max(np.linalg.norm(r, axis=0)) / v_norm)
+    Ku, Mu, Cu = y[:n], y[n:2 * n], y[2 * n:]  # r = K u − ω² M u + i ω C u − V, in place (y is this call's)
+    Mu *= wp * wp
+    Ku -= Mu
+    Cu *= 1j * wp
+    Ku += Cu
+    Ku -= s.V[:, None]
+    return float(np.max(np.linalg.norm(Ku, axis=0)) / v_norm)
 
 
 def _setup_chains(s):
