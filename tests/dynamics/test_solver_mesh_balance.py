@@ -10,7 +10,7 @@ from solver_models import ME, two_gears
 from helixdyn.dynamics import mesh_balance, sweep_point
 from helixdyn.dynamics.harmonic_balance import excitation_harmonics, solve_harmonic_balance
 from helixdyn.dynamics.series import MeshSeries
-from helixdyn.dynamics.solution import position_force
+from helixdyn.dynamics.solution import position_force, position_grid
 from helixdyn.errors import ConvergenceError
 
 K = 1e8
@@ -109,6 +109,24 @@ def test_the_position_force_by_fft_equals_the_direct_sum():
     w = np.where(n == 0, 1.0, 2.0) * delta
     direct = k * (z @ w).real - k * e + s.mesh_damping * (z @ (w * 1j * s.fundamental * n)).real
     assert np.max(np.abs(fft - direct)) <= 1e-9 * np.max(np.abs(direct))
+
+
+@pytest.mark.parametrize("samples", [None, 300])
+def test_the_point_reads_its_position_force_from_the_record_bit_for_bit(samples):
+    """A point's record of δ, δ̇ is the position force's inverse FFT when their lengths agree (read, not transformed
+    again: the same bits as `position_force`'s own transform); another record length is transformed anew."""
+    s = system(5, harmonics=60)
+    res = solve_harmonic_balance(s, stability=False, samples_per_period=samples)
+    delta = res.harmonics["mesh_deflection"]
+    own = position_force(s.mesh, delta, s.fundamental, s.mesh_damping)
+    assert np.array_equal(res.position_force, own)
+    shifted = (res.mesh_deflection + 1e-6, np.zeros_like(res.mesh_deflection))
+    read = position_force(s.mesh, delta, s.fundamental, s.mesh_damping, record=shifted)
+    if samples is None:  # the record's length is the grid's: its values are the ones read
+        step, k, e = position_grid(s.mesh, delta.size - 1)
+        assert np.array_equal(read, k * (shifted[0][::step] - e))
+    else:
+        assert np.array_equal(read, own)
 
 
 @pytest.mark.parametrize("harmonics, periods", [(300, 41), (3000, 201)])
