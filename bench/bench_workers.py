@@ -1,4 +1,4 @@
-"""Worker scaling of the parallel commands: 1 against 2 local Dask workers, paired in one run, written to a
+"""Worker scaling of the parallel commands: 1 against 2 local workers, paired in one run, written to a
 checked-in measurements file.
 
     python bench/bench_workers.py [--repeat 1] [--samples 100] [--speeds 1000:10000:2.5] [--rows ...] [--out FILE]

@@ -1,4 +1,4 @@
-"""The compiled contact solver loaded into a process, for the fork server of local Dask workers.
+"""The compiled contact solver loaded into a process, for the fork server of the local workers.
 
 Importing this module calls `compiled_solver.solve_torques` once on a two-point problem (the argument types
 `positions` passes), so that numba loads its machine code from the on-disk cache (or, on a

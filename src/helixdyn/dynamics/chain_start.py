@@ -1,4 +1,4 @@
-"""The compiled chain kernel loaded into a process, for the fork server of local Dask workers.
+"""The compiled chain kernel loaded into a process, for the fork server of the local workers.
 
 Importing this module solves one three-DOF chain through `chain.solve_chains` with the compiled kernel
 (`chain_kernel`, the argument types a sweep passes), so that numba loads its machine code from the on-disk cache

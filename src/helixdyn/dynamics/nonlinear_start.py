@@ -1,4 +1,4 @@
-"""The compiled nonlinear step loop loaded into a process, for the fork server of local Dask workers.
+"""The compiled nonlinear step loop loaded into a process, for the fork server of the local workers.
 
 Importing this module runs one two-step period of `nonlinear_compiled.run_period` with the argument types a
 nonlinear sweep passes, so that numba loads its machine code from the on-disk cache (or, on a new installation,

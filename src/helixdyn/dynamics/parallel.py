@@ -69,7 +69,7 @@ def default_workers() -> int:
 
 
 def check_workers(workers) -> int:
-    """The number of Dask workers as a whole number ≥ 1, or an `InputError` naming ``--workers``."""
+    """The number of workers as a whole number ≥ 1, or an `InputError` naming ``--workers``."""
     try:
         w = int(workers)
     except (TypeError, ValueError):
