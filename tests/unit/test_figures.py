@@ -141,6 +141,21 @@ def test_contact_pattern_light_load_is_light():
     plt.close(fig)
 
 
+@pytest.mark.parametrize("torque", [None, [100, 500, 2500, 100, 500]], ids=["one row", "two rows"])
+def test_contact_pattern_picture_is_the_pixels_of_its_figure(ds, torque):
+    """`contact_pattern_picture` draws one panel axes at each panel's place in turn: pixel for pixel the figure
+    of `plot_contact_pattern` (ticks and labels on the outer panels only, one row or two with an empty place)."""
+    fig = plots.plot_contact_pattern(ds, torque)
+    fig.set_dpi(100)
+    fig.canvas.draw()
+    own = np.asarray(fig.canvas.buffer_rgba()).copy()
+    plt.close(fig)
+    picture = plots.contact_pattern_picture(ds, torque, dpi=100)
+    assert picture.shape == own.shape and np.array_equal(picture, own)
+    inner = [a for a in fig.axes[:-1] if not a.get_xticks().size]  # the panels with a panel below them
+    assert len(inner) == (0 if torque is None else 1)
+
+
 def test_curve_figures_redraw_one_figure_into_the_same_pictures_as_their_own_figures(ds):
     """`curve_figures` replaces the curves, label and title on one figure: each picture is pixel for pixel the
     one `plot_curves` draws on a figure of its own (limits, ticks and legend included)."""

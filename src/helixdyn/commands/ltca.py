@@ -212,11 +212,13 @@ def _submit_figures(figures, out, ds, coupled: bool) -> None:
     costliest first: the two drawing processes take the next one when free, so they finish together."""
     from .render import DPI
 
-    figures.submit(out, "contact_pattern.png", "ltca.plot_contact_pattern", ds[["load_intensity", "pinion_roll"]])
+    # pictures drawn with one panel axes (`contact_pattern_picture`): the same pixels as plot_contact_pattern's
+    figures.submit(out, "contact_pattern.png", "ltca.contact_pattern_picture", ds[["load_intensity", "pinion_roll"]],
+                   dpi=DPI)
     face = ["face_load", "face_load_factor"]
     if coupled:
-        figures.submit(out, "contact_pattern_uncoupled.png", "ltca.plot_contact_pattern",
-                       ds[["load_intensity_uncoupled", "pinion_roll"]], variable="load_intensity_uncoupled")
+        figures.submit(out, "contact_pattern_uncoupled.png", "ltca.contact_pattern_picture",
+                       ds[["load_intensity_uncoupled", "pinion_roll"]], variable="load_intensity_uncoupled", dpi=DPI)
         face += ["face_load_uncoupled", "face_load_factor_uncoupled", "system_misalignment"]
     curves = ["mesh_stiffness", "lste", "lcme"]  # one figure, only its changing parts redrawn (`curve_pictures`)
     figures.submit(out, ("tvms.png", "lste.png", "lcme.png"), "ltca.curve_pictures", ds[curves], curves, DPI)

@@ -48,7 +48,7 @@ def _warm() -> None:
 def _render(plot: str, args: tuple, kwargs: dict, path, dpi: int):
     """Draw `plot` into `path`; a list of paths takes the figures of a plot function that yields one per path
     (as `helixdyn.figures.ltca.curve_figures` does), each saved before the next is drawn, or the RGBA pixel arrays
-    (`helixdyn.figures.ltca.curve_pictures`, written as PNG)."""
+    (`helixdyn.figures.ltca.curve_pictures`, `helixdyn.figures.ltca.contact_pattern_picture`, written as PNG)."""
     import importlib
     import inspect
 
