@@ -449,7 +449,9 @@ def plot_separation(ds):
     low, high = (float(eps[ok].min()), float(eps[ok].max())) if ok.any() else (0.0, 0.0)
     tiny = 1e-9 + 1e-6 * max(abs(low), abs(high))
     norm = TwoSlopeNorm(vcenter=0.0, vmin=min(low, -tiny), vmax=max(high, tiny))  # white is ε = 0
-    sc = ax.scatter(face[ok], path[ok], c=eps[ok], s=6, cmap="coolwarm", norm=norm)
+    # filled dots without an outline (an outline stroked round each of ~2000 dots cost twice the fill), 3.45 pt
+    # across: as much colour on the page as the former 2.45 pt dots with their 1.3 pt outline of the same colour
+    sc = ax.scatter(face[ok], path[ok], c=eps[ok], s=3.45 ** 2, linewidths=0, cmap="coolwarm", norm=norm)
     fig.colorbar(sc, ax=ax, label="separation ε [µm] (normal; white = 0)")
     ax.set_xlabel("face position [mm]")
     ax.set_ylabel("path of contact [mm]")
