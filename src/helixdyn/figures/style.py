@@ -9,6 +9,9 @@ STYLE = {
     "xtick.labelsize": 8.5, "ytick.labelsize": 8.5, "figure.titlesize": 10.5,
     "grid.alpha": 0.3, "grid.linewidth": 0.6, "axes.spines.top": False, "axes.spines.right": False,
     "lines.linewidth": 1.3, "legend.framealpha": 0.85, "image.cmap": "viridis",
+    # glyphs unhinted: FreeType's hinting of every glyph laid out and drawn cost about a sixth of the CPU time of
+    # the ltca command's figures; unhinted text is as readable, a little softer and about 2 % wider
+    "text.hinting": "no_hinting",
 }
 
 
