@@ -80,13 +80,23 @@ def _render(plot: str, args: tuple, kwargs: dict, path, dpi: int):
     return path
 
 
+def _render_uncollected(plot: str, args: tuple, kwargs: dict, path, dpi: int):
+    """`_render` with the cyclic garbage collector paused: a figure makes many thousand objects, whose
+    collections while it is drawn cost a few % of its CPU time; the cycles it leaves are collected after it."""
+    gc.disable()
+    try:
+        return _render(plot, args, kwargs, path, dpi)
+    finally:
+        gc.enable()
+
+
 def _render_split(jobs: list, dpi: int) -> list:
     """Draw `jobs` [(plot, args, kwargs, path)] in this (warmed) worker and, for two or more, in a forked copy of
     it, which starts with matplotlib imported and its fonts loaded; each takes the next job when it is free, so
     the figures after the computation use both cores (the main process only waits for them). A failure in the
     copy is raised here with its message."""
     if len(jobs) < 2 or not hasattr(os, "fork") or usable_cores() < 2:
-        return [_render(*job, dpi) for job in jobs]
+        return [_render_uncollected(*job, dpi) for job in jobs]
     taken = multiprocessing.get_context("fork").Value("i", 0)  # the next job's index, shared with the copy
 
     def draw_free_jobs():
@@ -96,7 +106,7 @@ def _render_split(jobs: list, dpi: int) -> list:
                 taken.value += 1
             if i >= len(jobs):
                 return
-            _render(*jobs[i], dpi)
+            _render_uncollected(*jobs[i], dpi)
 
     read, write = os.pipe()
     pid = os.fork()
