@@ -10,6 +10,7 @@ from conftest import CASES, SETTINGS, case_of, text_problems
 from helixdyn import run_ltca
 from helixdyn.figures import dynamics as dynamics_figures
 from helixdyn.figures import ltca as ltca_figures
+from helixdyn.figures.contact_pattern import plot_contact_pattern
 from helixdyn.figures import sweep as sweep_figures
 from helixdyn.figures import system as system_figures
 from helixdyn.figures.measurement import plot_conventions
@@ -41,7 +42,7 @@ def sweep(case, dynamics_ltca):
 
 def _ltca_figures(ds):
     out = [(f"curves {v}", ltca_figures.plot_curves(ds, v)) for v in ("mesh_stiffness", "lste", "lcme")]
-    out += [("contact pattern", ltca_figures.plot_contact_pattern(ds)), ("face load", ltca_figures.plot_face_load(ds)),
+    out += [("contact pattern", plot_contact_pattern(ds)), ("face load", ltca_figures.plot_face_load(ds)),
             ("separation", ltca_figures.plot_separation(ds))]
     return out
 

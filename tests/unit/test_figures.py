@@ -8,6 +8,7 @@ import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
 from helixdyn import load_case, run_ltca  # noqa: E402
+from helixdyn.figures import contact_pattern as pattern  # noqa: E402
 from helixdyn.figures import ltca as plots  # noqa: E402
 from helixdyn.figures.system import plot_mode_shapes  # noqa: E402
 from helixdyn.pipeline import system_model  # noqa: E402
@@ -38,7 +39,7 @@ def test_legend_is_outside_the_curves(ds, variable):
 
 
 def test_contact_pattern_panels_share_one_colour_scale(ds):
-    fig = plots.plot_contact_pattern(ds)
+    fig = pattern.plot_contact_pattern(ds)
     panels = [a for a in fig.axes if a.get_title().endswith("N·m")]
     meshes = [c for a in panels for c in a.collections]
     assert len(panels) == 3 and len(meshes) == 3
@@ -133,7 +134,7 @@ def test_a_long_cycle_overlays_its_mesh_periods_not_a_solid_block():
 
 def test_contact_pattern_light_load_is_light():
     """Light load maps to a light colour (not black), so a light-load panel on the common scale is readable."""
-    fig = plots.plot_contact_pattern(run_ltca(load_case("yuan2018"), torques=[100], positions_per_mesh=8,
+    fig = pattern.plot_contact_pattern(run_ltca(load_case("yuan2018"), torques=[100], positions_per_mesh=8,
                                               points_per_line=12))
     mesh = fig.axes[0].collections[0]
     low = np.asarray(mesh.cmap(0.05)[:3])
@@ -145,12 +146,12 @@ def test_contact_pattern_light_load_is_light():
 def test_contact_pattern_picture_is_the_pixels_of_its_figure(ds, torque):
     """`contact_pattern_picture` draws one panel axes at each panel's place in turn: pixel for pixel the figure
     of `plot_contact_pattern` (ticks and labels on the outer panels only, one row or two with an empty place)."""
-    fig = plots.plot_contact_pattern(ds, torque)
+    fig = pattern.plot_contact_pattern(ds, torque)
     fig.set_dpi(100)
     fig.canvas.draw()
     own = np.asarray(fig.canvas.buffer_rgba()).copy()
     plt.close(fig)
-    picture = plots.contact_pattern_picture(ds, torque, dpi=100)
+    picture = pattern.contact_pattern_picture(ds, torque, dpi=100)
     assert picture.shape == own.shape and np.array_equal(picture, own)
     inner = [a for a in fig.axes[:-1] if not a.get_xticks().size]  # the panels with a panel below them
     assert len(inner) == (0 if torque is None else 1)
@@ -183,7 +184,7 @@ def test_a_png_file_holds_the_pixels_of_savefig(ds, tmp_path):
     from helixdyn.figures.style import style
 
     with style():
-        fig = plots.plot_contact_pattern(ds)
+        fig = pattern.plot_contact_pattern(ds)
         fig.savefig(tmp_path / "savefig.png", dpi=110, pil_kwargs={"compress_level": 1})
         save_png(fig, tmp_path / "own.png", 110)
     plt.close(fig)

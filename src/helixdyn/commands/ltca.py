@@ -213,11 +213,11 @@ def _submit_figures(figures, out, ds, coupled: bool) -> None:
     from .render import DPI
 
     # pictures drawn with one panel axes (`contact_pattern_picture`): the same pixels as plot_contact_pattern's
-    figures.submit(out, "contact_pattern.png", "ltca.contact_pattern_picture", ds[["load_intensity", "pinion_roll"]],
-                   dpi=DPI)
+    pattern = "contact_pattern.contact_pattern_picture"
+    figures.submit(out, "contact_pattern.png", pattern, ds[["load_intensity", "pinion_roll"]], dpi=DPI)
     face = ["face_load", "face_load_factor"]
     if coupled:
-        figures.submit(out, "contact_pattern_uncoupled.png", "ltca.contact_pattern_picture",
+        figures.submit(out, "contact_pattern_uncoupled.png", pattern,
                        ds[["load_intensity_uncoupled", "pinion_roll"]], variable="load_intensity_uncoupled", dpi=DPI)
         face += ["face_load_uncoupled", "face_load_factor_uncoupled", "system_misalignment"]
     curves = ["mesh_stiffness", "lste", "lcme"]  # one figure, only its changing parts redrawn (`curve_pictures`)

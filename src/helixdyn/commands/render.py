@@ -38,7 +38,7 @@ def _warm() -> None:
     use_style()  # this process only draws: the style is set here, and the main process never imports matplotlib
     import xarray  # noqa: F401  (the datasets arrive pickled)
 
-    from ..figures import ltca, png, system  # noqa: F401
+    from ..figures import contact_pattern, ltca, png, system  # noqa: F401
 
     # no warm-up drawing: a first figure costs what the next ones do (matplotlib 3.11, measured on the ltca
     # figures), and a small one drawn here only cost 0.1 s of CPU and delayed the worker's readiness as much
@@ -48,7 +48,8 @@ def _warm() -> None:
 def _render(plot: str, args: tuple, kwargs: dict, path, dpi: int):
     """Draw `plot` into `path`; a list of paths takes the figures of a plot function that yields one per path
     (as `helixdyn.figures.ltca.curve_figures` does), each saved before the next is drawn, or the RGBA pixel arrays
-    (`helixdyn.figures.ltca.curve_pictures`, `helixdyn.figures.ltca.contact_pattern_picture`, written as PNG)."""
+    (`helixdyn.figures.ltca.curve_pictures`, `helixdyn.figures.contact_pattern.contact_pattern_picture`), written
+    as PNG."""
     import importlib
     import inspect
 
@@ -64,7 +65,7 @@ def _render(plot: str, args: tuple, kwargs: dict, path, dpi: int):
     try:
         for where in [path] if isinstance(path, str) else path:
             fig = next(figures)
-            if isinstance(fig, np.ndarray):  # a picture (`helixdyn.figures.ltca.curve_pictures`)
+            if isinstance(fig, np.ndarray):  # a picture (RGBA pixels)
                 with open(where, "wb") as f:
                     f.write(encode_png(fig))
                 fig = None

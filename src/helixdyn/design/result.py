@@ -189,7 +189,7 @@ class DesignResult:
         from ..figures import design as figures
         choose("kind", kind, FIGURES, "figure")
         if kind == "contact":
-            from ..figures.ltca import plot_contact_pattern
+            from ..figures.contact_pattern import plot_contact_pattern
             return plot_contact_pattern(self.contact_patterns())
         return getattr(figures, f"plot_{kind}")(self)
 

@@ -258,6 +258,7 @@ def ltca_section(doc: Document, study) -> Section:
     """Section 3: per error set the per-torque table, k_m / LSTE / LCME curves, contact patterns."""
     from ..contact.ltca import summarize
     from ..figures import ltca as plots
+    from ..figures.contact_pattern import plot_contact_pattern
     s = doc.section("ltca", _TITLES["ltca"])
     case = study.case
     shown = [n for n in study.ltca_sets if n in study.options.error_sets] or list(study.ltca_sets)
@@ -289,7 +290,7 @@ def ltca_section(doc: Document, study) -> Section:
 
         def pattern(sec, ds=ds, name=name, t=t):
             light, full = float(t.min()), float(t.max())
-            fig = plots.plot_contact_pattern(ds, torque=[light, full] if light != full else [full])
+            fig = plot_contact_pattern(ds, torque=[light, full] if light != full else [full])
             if fig._suptitle is not None:  # above the panel titles
                 fig._suptitle.set_y(1.03)
             sec.figure(f"fig-contact-{name}", fig, f"Contact pattern at light ({light:g} N·m) and full ({full:g} N·m) "
