@@ -10,9 +10,9 @@ from conftest import CASES, SETTINGS, case_of, text_problems
 from helixdyn import run_ltca
 from helixdyn.figures import dynamics as dynamics_figures
 from helixdyn.figures import ltca as ltca_figures
-from helixdyn.figures.contact_pattern import plot_contact_pattern
 from helixdyn.figures import sweep as sweep_figures
 from helixdyn.figures import system as system_figures
+from helixdyn.figures.contact_pattern import plot_contact_pattern
 from helixdyn.figures.measurement import plot_conventions
 from helixdyn.figures.tolerance import plot_tolerance_study
 

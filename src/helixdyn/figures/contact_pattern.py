@@ -113,7 +113,7 @@ def _pattern_panel(ax, k: int, t, pattern):
     """Draw panel `k` (torque `t`) of the contact pattern in `ax`; returns its QuadMesh."""
     from matplotlib.ticker import FixedLocator
 
-    n, (rows, cols) = len(pattern["images"]), pattern["grid"]
+    n, cols = len(pattern["images"]), pattern["grid"][1]
     # light load light, heavy load dark, never loaded grey: a light-load panel on the common scale stays
     # readable (a map starting in black blacked it out)
     mesh = ax.pcolormesh(*pattern["edges"], pattern["images"][k], cmap=pattern["cmap"], vmin=0, vmax=pattern["top"],
