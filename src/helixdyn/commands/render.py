@@ -38,7 +38,7 @@ def _warm() -> None:
     use_style()  # this process only draws: the style is set here, and the main process never imports matplotlib
     import xarray  # noqa: F401  (the datasets arrive pickled)
 
-    from ..figures import ltca, png, system  # noqa: F401
+    from ..figures import contact_pattern, ltca, png, system  # noqa: F401
 
     # no warm-up drawing: a first figure costs what the next ones do (matplotlib 3.11, measured on the ltca
     # figures), and a small one drawn here only cost 0.1 s of CPU and delayed the worker's readiness as much
@@ -48,7 +48,8 @@ def _warm() -> None:
 def _render(plot: str, args: tuple, kwargs: dict, path, dpi: int):
     """Draw `plot` into `path`; a list of paths takes the figures of a plot function that yields one per path
     (as `helixdyn.figures.ltca.curve_figures` does), each saved before the next is drawn, or the RGBA pixel arrays
-    (`helixdyn.figures.ltca.curve_pictures`, written as PNG)."""
+    (`helixdyn.figures.ltca.curve_pictures`, `helixdyn.figures.contact_pattern.contact_pattern_picture`), written
+    as PNG."""
     import importlib
     import inspect
 
@@ -64,7 +65,7 @@ def _render(plot: str, args: tuple, kwargs: dict, path, dpi: int):
     try:
         for where in [path] if isinstance(path, str) else path:
             fig = next(figures)
-            if isinstance(fig, np.ndarray):  # a picture (`helixdyn.figures.ltca.curve_pictures`)
+            if isinstance(fig, np.ndarray):  # a picture (RGBA pixels)
                 with open(where, "wb") as f:
                     f.write(encode_png(fig))
                 fig = None
@@ -80,13 +81,23 @@ def _render(plot: str, args: tuple, kwargs: dict, path, dpi: int):
     return path
 
 
+def _render_uncollected(plot: str, args: tuple, kwargs: dict, path, dpi: int):
+    """`_render` with the cyclic garbage collector paused: a figure makes many thousand objects, whose
+    collections while it is drawn cost a few % of its CPU time; the cycles it leaves are collected after it."""
+    gc.disable()
+    try:
+        return _render(plot, args, kwargs, path, dpi)
+    finally:
+        gc.enable()
+
+
 def _render_split(jobs: list, dpi: int) -> list:
     """Draw `jobs` [(plot, args, kwargs, path)] in this (warmed) worker and, for two or more, in a forked copy of
     it, which starts with matplotlib imported and its fonts loaded; each takes the next job when it is free, so
     the figures after the computation use both cores (the main process only waits for them). A failure in the
     copy is raised here with its message."""
     if len(jobs) < 2 or not hasattr(os, "fork") or usable_cores() < 2:
-        return [_render(*job, dpi) for job in jobs]
+        return [_render_uncollected(*job, dpi) for job in jobs]
     taken = multiprocessing.get_context("fork").Value("i", 0)  # the next job's index, shared with the copy
 
     def draw_free_jobs():
@@ -96,7 +107,7 @@ def _render_split(jobs: list, dpi: int) -> list:
                 taken.value += 1
             if i >= len(jobs):
                 return
-            _render(*jobs[i], dpi)
+            _render_uncollected(*jobs[i], dpi)
 
     read, write = os.pipe()
     pid = os.fork()

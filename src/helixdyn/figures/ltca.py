@@ -1,5 +1,5 @@
-"""Figures of the LTCA: results in the layout of the paper (Figs. 5–7 and 11–13), the contact pattern, the face
-load and the separation.
+"""Figures of the LTCA: results in the layout of the paper (Figs. 5–7 and 11–13), the face load and the separation
+(the contact pattern: `helixdyn.figures.contact_pattern`).
 
 Every function takes the LTCA `xarray.Dataset` and returns a matplotlib Figure.
 matplotlib is imported on first use with whatever backend the user has; the command line chooses a
@@ -230,101 +230,6 @@ def _cycle_title(what: str, periods: int) -> str:
     return f"{what}\n({periods} mesh period{'s' if periods != 1 else ''}; normal direction)"
 
 
-def plot_contact_pattern(ds, torque=None, variable: str = "load_intensity"):
-    """Peak load intensity over the cycle on the pinion flank (roll distance × face), one panel per torque.
-
-    Parameters
-    ----------
-    ds : xarray.Dataset
-        An LTCA result.
-    torque : float or sequence of float, optional
-        Torques [N m] to show (default: all).
-    variable : str
-        ``load_intensity``, or ``load_intensity_uncoupled`` (a coupled LTCA's pattern without the system's
-        deflection).
-
-    Returns
-    -------
-    matplotlib.figure.Figure
-    """
-    plt = _plt()
-    torques = ds.torque.values if torque is None else np.atleast_1d(torque)
-    n = len(torques)
-    cols = min(n, 4)
-    rows = int(np.ceil(n / cols))
-    fig = plt.figure(figsize=(3.6 * cols, 2.9 * rows))
-    fig.subplots_adjust(left=0.07 if cols > 2 else 0.12, right=0.84, bottom=0.16 if rows == 1 else 0.09,
-                        top=0.80 if rows == 1 else 0.88, wspace=0.12, hspace=0.25)
-    # one axes per panel and none for the empty places of the grid; not shared: every panel has the same limits
-    # and ticks anyway, and sharing costs a callback per change
-    axes = [fig.add_subplot(rows, cols, k + 1) for k in range(n)]
-    roll = ds.pinion_roll.values * 1e3  # (P, J, K)
-    face = np.broadcast_to(ds.face.values[None, None, :] * 1e3, roll.shape)
-    ok = np.isfinite(roll)
-    # bin the flank into a regular roll × face grid and keep the peak intensity of each cell
-    r_edges = np.linspace(np.nanmin(roll), np.nanmax(roll), 41)
-    f_edges = np.concatenate([[0.0], 0.5 * (ds.face.values[1:] + ds.face.values[:-1]) * 1e3,
-                              [ds.attrs["face_width_m"] * 1e3]])
-    ri = np.clip(np.digitize(roll[ok], r_edges) - 1, 0, r_edges.size - 2)
-    fi = np.clip(np.digitize(face[ok], f_edges) - 1, 0, f_edges.size - 2)
-    images = [_fill_between_samples(_binned_peak(ds[variable].sel(torque=t).values[ok] * 1e-3, ri, fi,
-                                                 (r_edges.size - 1, f_edges.size - 1)))
-              for t in torques]  # N/mm
-    top = max([float(np.nanmax(i)) for i in images if np.isfinite(i).any()] or [1.0])
-    from matplotlib.ticker import FixedLocator, MaxNLocator
-    ticks = [[v for v in MaxNLocator(5).tick_values(e[0], e[-1]) if e[0] <= v <= e[-1]] for e in (f_edges, r_edges)]
-    cmap = _LOAD_CMAP()
-    for k, (ax, t, img) in enumerate(zip(axes, torques, images)):
-        # light load light, heavy load dark, never loaded grey: a light-load panel on the common scale stays
-        # readable (a map starting in black blacked it out)
-        mesh = ax.pcolormesh(f_edges, r_edges, img, cmap=cmap, vmin=0, vmax=top, shading="flat")
-        ax.set_title(f"{t:g} N·m", fontsize=9, y=1.0)
-        ax.set_facecolor("#dde3ea")
-        # the same fixed ticks on every panel (computed once), labelled on the outer panels only
-        ax.xaxis.set_major_locator(FixedLocator(ticks[0]))
-        ax.yaxis.set_major_locator(FixedLocator(ticks[1]))
-        ax.tick_params(labelbottom=k + cols >= n, labelleft=k % cols == 0)
-    cax = fig.add_axes((0.86, axes[-1].get_position().y0, 0.015,
-                        axes[0].get_position().y1 - axes[-1].get_position().y0))
-    fig.colorbar(mesh, cax=cax, label="peak load [N/mm]\n(one scale for all panels)")
-    for ax in axes[max(n - cols, 0):]:  # the lowest panel of each column
-        ax.set_xlabel("face position [mm]")
-    for ax in axes[::cols]:
-        ax.set_ylabel("pinion roll distance [mm]")
-    coupling = {"coupled": ", with the system's deflection"}.get(ds.attrs.get("system_deflection"), "")
-    coupling = ", without the system's deflection" if variable.endswith("_uncoupled") else coupling
-    fig.suptitle(f"Contact pattern on the pinion flank: peak load intensity over the cycle (grey: never loaded)\n"
-                 f"{ds.attrs.get('case', '')}, errors: {ds.attrs.get('error_set', '')}{coupling}", fontsize=10)
-    return fig
-
-
-def _binned_peak(q, ri, fi, shape):
-    """The largest of the samples `q` in each roll × face cell (row `ri`, column `fi`); NaN where none fell."""
-    img = np.full(shape, -np.inf)
-    np.maximum.at(img, (ri, fi), q)
-    return np.where(np.isfinite(img), img, np.nan)
-
-
-def _fill_between_samples(img):
-    """Each face column's cells that no contact point fell in, between two that one did, interpolated along the
-    roll (a coarse grid leaves such gaps between its contact lines: drawn empty they make a checkerboard);
-    the never-loaded (zero) cells become NaN (drawn grey)."""
-    out = img.copy()
-    rows = np.arange(img.shape[0])
-    for k in range(img.shape[1]):
-        have = np.isfinite(img[:, k])
-        if have.sum() >= 2:
-            inside = (rows > rows[have][0]) & (rows < rows[have][-1]) & ~have
-            out[inside, k] = np.interp(rows[inside], rows[have], img[have, k])
-    return np.where(out > 0, out, np.nan)
-
-
-def _LOAD_CMAP():  # noqa: N802 - a constant built on first use (matplotlib is imported lazily)
-    """YlOrRd without its near-white end: the lightest load is a clear yellow on the grey of the unloaded flank."""
-    from matplotlib.colors import ListedColormap
-    return ListedColormap(_plt().get_cmap("YlOrRd")(np.linspace(0.12, 1.0, 256)), name="load")
-
-
 def plot_face_load(ds):
     """The cycle-averaged load per unit face width across the face, one curve per torque; a coupled LTCA's
     also without the system's deflection (dashed), with the face load factors in the legend.
@@ -391,7 +296,9 @@ def plot_separation(ds):
     low, high = (float(eps[ok].min()), float(eps[ok].max())) if ok.any() else (0.0, 0.0)
     tiny = 1e-9 + 1e-6 * max(abs(low), abs(high))
     norm = TwoSlopeNorm(vcenter=0.0, vmin=min(low, -tiny), vmax=max(high, tiny))  # white is ε = 0
-    sc = ax.scatter(face[ok], path[ok], c=eps[ok], s=6, cmap="coolwarm", norm=norm)
+    # filled dots without an outline (an outline stroked round each of ~2000 dots cost twice the fill), 3.45 pt
+    # across: as much colour on the page as the former 2.45 pt dots with their 1.3 pt outline of the same colour
+    sc = ax.scatter(face[ok], path[ok], c=eps[ok], s=3.45 ** 2, linewidths=0, cmap="coolwarm", norm=norm)
     fig.colorbar(sc, ax=ax, label="separation ε [µm] (normal; white = 0)")
     ax.set_xlabel("face position [mm]")
     ax.set_ylabel("path of contact [mm]")
