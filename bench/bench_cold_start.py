@@ -14,8 +14,8 @@ Also timed: a refused run (``--out`` a file) with and without figures, which sho
 is checked before the figure worker forks). ``--baseline TREE`` adds the same ltca runs with figures and without
 and the refused one of another source tree (``TREE/src`` first on the import path, e.g. an exported older
 commit), interleaved with the others, and their paired ratios. The figures are written to
-bench/measurements/cold_start/<date>.json, from which docs/benchmarks.md's table ``benchmarks-cold-start`` is
-rendered.
+bench/measurements/cold_start/<date>T<time>.json, from which docs/benchmarks.md's table ``benchmarks-cold-start`` is
+rendered. Both trees' modules are compiled to bytecode first (`_compile`).
 """
 from __future__ import annotations
 
@@ -62,7 +62,7 @@ def _arguments():
     ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--baseline", metavar="TREE", help="source tree to pair against (TREE/src on the path)")
     today = datetime.datetime.now(datetime.UTC)
-    ap.add_argument("--out", default=os.path.join(HERE, "measurements", "cold_start", f"{today:%Y-%m-%d}.json"))
+    ap.add_argument("--out", default=os.path.join(HERE, "measurements", "cold_start", f"{today:%Y-%m-%dT%H%M}.json"))
     ap.add_argument("extra", nargs="*", help="extra arguments for helixdyn ltca")
     return ap.parse_args(), today
 
@@ -121,8 +121,19 @@ def _commands(a, tmp):
     return cmds
 
 
+def _compile(trees) -> None:
+    """The bytecode of every module of the source trees timed, written before the runs: a fresh checkout (or a
+    shell with ``PYTHONDONTWRITEBYTECODE`` set, in which no run writes it) would otherwise compile each module
+    of its tree on every run, and that would be timed as the tree's start-up; an installed package has its
+    bytecode."""
+    import compileall
+    for tree in trees:
+        compileall.compile_dir(os.path.join(os.path.abspath(tree), "src"), quiet=1)
+
+
 def main() -> None:
     a, today = _arguments()
+    _compile([os.path.dirname(HERE)] + ([a.baseline] if a.baseline else []))
     load0 = os.getloadavg()
     with tempfile.TemporaryDirectory() as tmp:
         cmds = _commands(a, tmp)
