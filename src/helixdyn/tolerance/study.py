@@ -165,9 +165,8 @@ def run_tolerance_study(pair, tolerances: ToleranceModel, torques=None, samples:
         results, first, baseline, workers, built = _solve_samples(grid, design, drawn, workers, scheduler, block,
                                                                    progress, announce, periods, s, start, cluster)
     finally:
-        if cluster is not None and cluster.exception() is None:  # (a failed start was raised by _solve_samples)
-            from ..dynamics.parallel import close
-            close(*cluster.result())
+        if cluster is not None:  # (a failed start was raised by _solve_samples)
+            cluster.close()
     elapsed = time.perf_counter() - start
     outputs = [r for block_results in results for r in block_results]
     ds = _dataset(pair, tolerances, s, label, torques, periods, drawn, outputs, baseline, seed, elapsed, speeds_rpm)
@@ -176,18 +175,12 @@ def run_tolerance_study(pair, tolerances: ToleranceModel, torques=None, samples:
 
 
 def _early_cluster(workers, scheduler):
-    """A future of the (client, cluster) of `workers` local workers (`parallel.open_workers`), started at once in a
-    thread so that the workers start while this process builds the grid and times the first sample; None
-    in-process or "auto"."""
+    """The `parallel.Connection` of `workers` local workers, started at once (in its thread) so that the workers
+    start while this process builds the grid and times the first sample; None in-process or "auto"."""
     if scheduler is not None or workers == "auto" or workers == 1:
         return None
-    from concurrent.futures import ThreadPoolExecutor
-
-    from ..dynamics.parallel import PRELOAD, open_workers
-    pool = ThreadPoolExecutor(1)
-    future = pool.submit(open_workers, workers, preload=PRELOAD["tolerance"])
-    pool.shutdown(wait=False)  # the thread ends with connect; the future keeps its result
-    return future
+    from ..dynamics.parallel import PRELOAD, Connection
+    return Connection(workers, None, PRELOAD["tolerance"])
 
 
 def _solve_samples(grid, design, drawn, workers, scheduler, block, progress, announce, periods, s, start, cluster):
@@ -221,7 +214,7 @@ def _solve_samples(grid, design, drawn, workers, scheduler, block, progress, ann
         if progress is not None:
             progress(int(sizes[done - 1]), len(drawn))
 
-    client = None if cluster is None else cluster.result()[0]
+    client = None if cluster is None else cluster.client()
     results = [first] + map_blocks(_solve_block, [grid], tasks, workers=workers, scheduler=scheduler,
                                    progress=report, client=client)
     return results, first, baseline, workers, built
