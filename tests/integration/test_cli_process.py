@@ -32,7 +32,10 @@ def test_ltca_process_loads_openblas_without_its_thread_pool():
 
 
 def test_prepare_process_sets_one_blas_thread_for_ltca_only(monkeypatch):
-    monkeypatch.delenv("OPENBLAS_NUM_THREADS", raising=False)
+    # set, then removed: monkeypatch records the variable as it was and restores it after the test (a bare
+    # delenv of an unset variable records nothing, and the setting made below would stay in this worker)
+    monkeypatch.setenv("OPENBLAS_NUM_THREADS", "0")
+    monkeypatch.delenv("OPENBLAS_NUM_THREADS")
     cli.prepare_process(["modes", "yuan2018"])
     assert "OPENBLAS_NUM_THREADS" not in os.environ
     cli.prepare_process([])
