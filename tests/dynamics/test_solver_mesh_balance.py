@@ -83,8 +83,44 @@ def test_the_preconditioner_is_exact_for_a_mesh_periodic_stiffness():
     g2 = (1.0 + rng.normal(size=2 * H + 1) + 1j * rng.normal(size=2 * H + 1)) / K
     b = rng.normal(size=2 * H + 1) + 1j * rng.normal(size=2 * H + 1)
     x = mesh_balance._preconditioner(g2, kappa, H) @ b
-    product = x + g2 * mesh_balance._Convolution(kappa, H)(x)
+    product = x + g2 * np.convolve(kappa, x)[2 * H:4 * H + 1]  # Σ_m κ_{n−m} x_m, |n| ≤ H
     assert np.linalg.norm(product - b) <= 1e-12 * np.linalg.norm(b)
+
+
+@pytest.mark.parametrize("H, support", [(50, 100), (50, 17), (333, 333), (120, 0)])
+def test_the_convolution_by_real_ffts_equals_the_direct_sum(H, support):
+    """Σ_m κ_{n−m} δ_m (n = 0..H) of a real signal's harmonics, κ nonzero up to |j| = support (its FFT length
+    follows the support): the direct sum over the two-sided harmonics."""
+    rng = np.random.default_rng(3)
+    kap = np.zeros(2 * H + 1, complex)
+    kap[1:support + 1] = rng.normal(size=support) + 1j * rng.normal(size=support)
+    kap[0] = rng.normal()
+    kappa = np.concatenate([np.conj(kap[:0:-1]), kap])
+    d = rng.normal(size=H + 1) + 1j * rng.normal(size=H + 1)
+    d[0] = d[0].real
+    two_sided = np.concatenate([np.conj(d[:0:-1]), d])
+    direct = np.convolve(kappa, two_sided)[3 * H:4 * H + 1]
+    fast = mesh_balance._Convolution(kappa, H)(d)
+    assert np.max(np.abs(fast - direct)) <= 1e-13 * max(np.max(np.abs(direct)), 1.0)
+
+
+@pytest.mark.parametrize("periods, blocks", [(7, True), (7, False), (13, False)])
+def test_the_iterative_balance_holds_the_dense_one_to_round_off(monkeypatch, periods, blocks):
+    """The GMRES answer (with and without the block preconditioner) against the dense LU, at H = 320: the same
+    δ_n and r_n to 1e-12 of the largest, and the residuals both report below the tolerance."""
+    H = 320
+    s = system(periods, harmonics=H, ratio=0.9)
+    kappa, ke = excitation_harmonics(s.mesh, H)
+    g = 1.0 / (K * (1 - (np.arange(H + 1) / periods / 0.9) ** 2 + 0.05j))
+    g[0] = 1.0 / K  # the static receptance: real
+    d0, r0, res0 = mesh_balance.solve_balance(g, kappa, ke[H:], 1e-5, method="dense")
+    if not blocks:
+        monkeypatch.setattr(mesh_balance, "MOST_BLOCK", 0)
+    d1, r1, res1 = mesh_balance.solve_balance(g, kappa, ke[H:], 1e-5, method="iterative")
+    assert np.max(np.abs(d1 - d0)) <= 1e-12 * np.max(np.abs(d0))
+    assert np.max(np.abs(r1 - r0)) <= 1e-12 * np.max(np.abs(r0))
+    assert res0 < 1e-13 and res1 <= mesh_balance.TOLERANCE
+    assert np.sqrt(2 * np.sum(np.abs(d0[1:]) ** 2)) > 0.1 * abs(d0[0])  # a dynamic response
 
 
 def test_a_balance_that_does_not_converge_raises(monkeypatch):
@@ -132,7 +168,7 @@ def test_the_point_reads_its_position_force_from_the_record_bit_for_bit(samples)
 @pytest.mark.parametrize("harmonics, periods", [(300, 41), (3000, 201)])
 def test_the_counted_memory_bounds_the_balance(monkeypatch, harmonics, periods):
     """`balance_memory` (what the estimates count) holds the traced peak of the solve, within a factor 3
-    (dense at H = 300, iterative with its preconditioner's blocks of 30 at H = 3000)."""
+    (dense at H = 300, iterative at H = 3000: κ spread over every harmonic, no preconditioner)."""
     monkeypatch.setattr(mesh_balance, "DENSE_HARMONICS", 400)
     s = system(periods, harmonics=harmonics)
     kappa, ke = excitation_harmonics(s.mesh, harmonics)

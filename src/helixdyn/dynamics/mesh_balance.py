@@ -6,8 +6,9 @@ The equations (`harmonic_balance`) for the DTE harmonics δ_n, |n| ≤ H, with �
 
 Up to `DENSE_HARMONICS` they are solved densely (the reference: a real (2H+1) system, O(H²) memory, O(H³) time).
 Beyond it the dense matrices of a long excitation cycle (a hunting cycle of thousands of mesh periods: H in the
-ten thousands) do not fit in memory, and the same two-sided system is solved by GMRES (scipy.sparse.linalg) with
-the convolution Σ_m κ_{n−m} δ_m done by FFT (O(H log H) per product, O(H) memory). Its preconditioner is the
+ten thousands) do not fit in memory, and the same system is solved by GMRES (restarted, in the real unknowns of
+δ_0..δ_H) with the convolution Σ_m κ_{n−m} δ_m done by real FFTs of the time signals (O(H log H) per product,
+O(H) memory). Its preconditioner is the
 exact solve of the mesh-periodic part of the operator: κ of a cycle of P mesh periods is concentrated on the
 multiples of P (the tooth-to-tooth errors add small sidebands), and keeping only κ_{jP} decouples the harmonics
 into the P residue classes n mod P, each a small dense block of about (2H+1)/P unknowns. The iteration stops at a
@@ -19,6 +20,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.fft as sfft
 import scipy.sparse.linalg as spla
+from scipy.linalg import solve_triangular
 
 from ..errors import ConvergenceError
 from ..threads import single_blas_thread
@@ -38,6 +40,9 @@ TOLERANCE = 1e-13
 CACHE_BYTES = 2 ** 20
 #: GMRES restart length and most restarts
 RESTART, MOST_RESTARTS = 60, 40
+#: a GMRES basis vector is orthogonalised a second time when the first pass leaves less than this fraction of its
+#: norm (Daniel, Gragg, Kaufman and Stewart's criterion: the cancellation that would lose orthogonality)
+REORTHOGONALISE = 1 / np.sqrt(2.0)
 #: the preconditioner's residue classes are used only up to this block size (else no preconditioner); its blocks
 #: and their inverses hold at most about 48 (2H+1) MOST_BLOCK bytes
 MOST_BLOCK = 64
@@ -75,8 +80,9 @@ def balance_memory(harmonics: int) -> float:
     h = int(harmonics) + 1
     if h - 1 <= DENSE_HARMONICS:
         return 150.0 * h * h
-    # Krylov basis, FFT work arrays, the preconditioner's blocks counted at half the largest allowed (a factor 2)
-    return 16.0 * (2 * h) * (RESTART + 20 + 1.5 * MOST_BLOCK)
+    # the real Krylov basis, FFT work arrays, the preconditioner's blocks and their inverses (complex) counted at
+    # half the largest allowed (a factor 2)
+    return 8.0 * (2 * h) * (RESTART + 21 + 2 * MOST_BLOCK)
 
 
 def balance_seconds(harmonics: int, flop_seconds: float) -> float:
@@ -85,7 +91,7 @@ def balance_seconds(harmonics: int, flop_seconds: float) -> float:
     h = int(harmonics) + 1
     if h - 1 <= DENSE_HARMONICS:
         return (2.0 * h) ** 3 * 2 / 3 * flop_seconds + 40.0 * h * h * flop_seconds
-    n = 6 * h
+    n = 4 * h
     return 300 * 10.0 * n * np.log2(n) * flop_seconds * 20  # FFTs run far below the dense flop rate
 
 
@@ -172,16 +178,20 @@ def solve_dense(g, kappa, forcing, static_delta, *, residual=False):
 
 
 class _Convolution:
-    """c_n = Σ_{|m| ≤ H} κ_{n−m} d_m for |n| ≤ H by FFT, the transform of κ computed once."""
+    """c_n = Σ_m κ_{n−m} δ_m for n = 0..H of a real signal's harmonics δ_0..δ_H (δ_{−m} = conj δ_m) and κ_j
+    nonzero for |j| ≤ K (K ≤ 2H): the product of the real time signals of κ and δ by real FFTs of length
+    L ≥ 2H + K + 1, the least circular convolution whose outputs |n| ≤ H take no alias (the product spans ±(H + K):
+    a wrapped term n ± L lies beyond it). κ's signal made once."""
 
     def __init__(self, kappa, H):
         self.H = H
-        self.size = sfft.next_fast_len(6 * H + 1)
-        self.kappa_hat = sfft.fft(kappa, self.size)
+        nonzero = np.flatnonzero(kappa[2 * H:])
+        K = int(nonzero[-1]) if nonzero.size else 0
+        self.size = sfft.next_fast_len(2 * H + K + 1, real=True)
+        self.kappa_signal = self.size * sfft.irfft(kappa[2 * H:2 * H + K + 1], self.size)  # Σ_j κ_j e^{2πijt/L}
 
     def __call__(self, d):
-        full = sfft.ifft(self.kappa_hat * sfft.fft(d, self.size))
-        return full[2 * self.H:4 * self.H + 1]  # output index k is n = k − 3H (κ from −2H, d from −H)
+        return sfft.rfft(self.kappa_signal * sfft.irfft(d, self.size))[:self.H + 1]
 
 
 def _two_sided(x):
@@ -190,30 +200,96 @@ def _two_sided(x):
 
 
 def _iterative(g, kappa, forcing, static_delta):
-    """GMRES on the two-sided complex system with an FFT product and the mesh-periodic block preconditioner."""
+    """GMRES on the real form of the two-sided system (δ_{−n} = conj δ_n): the unknowns u_n = s_n δ_n, n = 0..H
+    (s_0 = 1, s_n = √2) as 2H + 2 reals, whose Euclidean norm is that of the two-sided δ_{−H..H} (GMRES minimises
+    the two-sided residual; Im u_0 stays 0: δ_0 is real, as in the dense reference). The convolution by real FFTs
+    (`_Convolution`); right-preconditioned by the mesh-periodic block solve."""
     H = g.size - 1
-    g2 = _two_sided(g)
-    b = g2 * _two_sided(forcing)
-    b[H] += static_delta
+    s = np.full(H + 1, np.sqrt(2.0))
+    s[0] = 1.0
+    sg, inv = s * g, 1.0 / s
+    b = g * forcing
+    b[0] = b[0].real + static_delta
     conv = _Convolution(kappa, H)
-    N = 2 * H + 1
+    last = [None]  # the convolution of the last product: GMRES's last is that of its answer
 
-    def product(d):
-        return d + g2 * conv(d)
+    def product(x):
+        u = x.view(complex)
+        last[0] = c = conv(u * inv)
+        y = u + sg * c
+        y[0] = y[0].real  # row Im 0 dropped, as the dense reference does (Im u_0 stays 0)
+        return y.view(float)
 
-    A = spla.LinearOperator((N, N), matvec=product, dtype=complex)
-    M = _preconditioner(g2, kappa, H)
-    scale = max(np.linalg.norm(b), 1e-300)
+    block = _preconditioner(_two_sided(g), kappa, H)
+    M = None if block is None else (lambda v: (s * (block @ _two_sided(v.view(complex) * inv))[H:]).view(float))
+    rhs = (s * b).view(float)
+    scale = max(np.linalg.norm(rhs), 1e-300)
     with single_blas_thread():
-        d, info = spla.gmres(A, b, rtol=TOLERANCE, atol=0.0, restart=RESTART, maxiter=MOST_RESTARTS, M=M)
-    residual = float(np.linalg.norm(product(d) - b) / scale)
-    if info != 0 or not residual <= 10 * TOLERANCE:
+        x, residual = _gmres(product, rhs, M, TOLERANCE * scale, RESTART, MOST_RESTARTS)
+    residual /= scale
+    if not residual <= TOLERANCE:
         raise ConvergenceError(
-            f"harmonic balance: the iterative solve of the {N}-harmonic mesh system reached a relative residual of "
-            f"{residual:.3g} after {MOST_RESTARTS} restarts of {RESTART} (asked {TOLERANCE:g}); fewer --harmonics "
-            "or a shorter excitation cycle (--cycle mesh) keep it to the dense solve")
-    delta = 0.5 * (d[H:] + np.conj(d[H::-1]))  # the conjugate symmetry, held to the residual, made exact
-    return delta, conv(_two_sided(delta))[H:] - forcing, residual
+            f"harmonic balance: the iterative solve of the {2 * H + 1}-harmonic mesh system reached a relative "
+            f"residual of {residual:.3g} after {MOST_RESTARTS} restarts of {RESTART} (asked {TOLERANCE:g}); fewer "
+            "--harmonics or a shorter excitation cycle (--cycle mesh) keep it to the dense solve")
+    return x.view(complex) * inv, last[0] - forcing, residual
+
+
+def _gmres(product, b, precondition, tolerance, restart, most_restarts):
+    """x with ‖b − A x‖ ≤ ``tolerance`` by restarted GMRES (right-preconditioned by the linear map
+    ``precondition``, or none; classical Gram–Schmidt against the basis, twice where `REORTHOGONALISE` asks it;
+    Givens rotations for the least squares),
+    and the true residual ‖b − A x‖ of the x returned (computed at each restart: the stopping test)."""
+    x = np.zeros_like(b)
+    r = b.copy()
+    beta = float(np.linalg.norm(r))
+    for _ in range(most_restarts):
+        if beta <= tolerance:
+            break
+        V = np.empty((restart + 1, b.size))
+        R = np.zeros((restart + 1, restart))
+        cs, sn = np.zeros(restart), np.zeros(restart)
+        z = np.zeros(restart + 1)
+        z[0] = beta
+        V[0] = r / beta
+        k = 0
+        for j in range(restart):
+            w = product(V[j] if precondition is None else precondition(V[j]))
+            before = float(np.linalg.norm(w))
+            h = V[:j + 1] @ w
+            w -= h @ V[:j + 1]
+            norm = float(np.linalg.norm(w))
+            if norm < REORTHOGONALISE * before:  # cancellation: a second pass, orthogonal to round-off again
+                h2 = V[:j + 1] @ w
+                w -= h2 @ V[:j + 1]
+                h += h2
+                norm = float(np.linalg.norm(w))
+            col = [*h.tolist(), norm]
+            for i in range(j):  # the earlier rotations
+                a, c = col[i], col[i + 1]
+                col[i], col[i + 1] = cs[i] * a + sn[i] * c, cs[i] * c - sn[i] * a
+            a, c = col[j], col[j + 1]
+            rho = float(np.hypot(a, c))
+            cs[j], sn[j] = (a / rho, c / rho) if rho > 0 else (1.0, 0.0)
+            col[j], col[j + 1] = rho, 0.0
+            R[:j + 1, j] = col[:j + 1]
+            z[j + 1] = -sn[j] * z[j]
+            z[j] *= cs[j]
+            k = j + 1
+            if abs(z[j + 1]) <= tolerance or norm == 0.0:
+                break
+            V[j + 1] = w / norm
+        y = _upper_solve(R[:k, :k], z[:k])
+        step = y @ V[:k]
+        x += step if precondition is None else precondition(step)
+        r = b - product(x)
+        beta = float(np.linalg.norm(r))
+    return x, beta
+
+
+def _upper_solve(R, z):
+    """R⁻¹ z of an upper triangular R (the GMRES least squares' small system)."""
+    return solve_triangular(R, z)
 
 
 def _period(kappa, H) -> int:
