@@ -17,6 +17,8 @@ relative residual of `TOLERANCE`, which is reported like the dense solve's; a so
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import scipy.fft as sfft
 import scipy.sparse.linalg as spla
@@ -255,15 +257,15 @@ def _gmres(product, b, precondition, tolerance, restart, most_restarts):
         k = 0
         for j in range(restart):
             w = product(V[j] if precondition is None else precondition(V[j]))
-            before = float(np.linalg.norm(w))
+            before = math.sqrt(w @ w)
             h = V[:j + 1] @ w
             w -= h @ V[:j + 1]
-            norm = float(np.linalg.norm(w))
+            norm = math.sqrt(w @ w)
             if norm < REORTHOGONALISE * before:  # cancellation: a second pass, orthogonal to round-off again
                 h2 = V[:j + 1] @ w
                 w -= h2 @ V[:j + 1]
                 h += h2
-                norm = float(np.linalg.norm(w))
+                norm = math.sqrt(w @ w)
             col = [*h.tolist(), norm]
             for i in range(j):  # the earlier rotations
                 a, c = col[i], col[i + 1]
