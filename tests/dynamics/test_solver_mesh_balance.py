@@ -37,6 +37,12 @@ def system(periods=7, harmonics=300, ratio=0.9):
     return two_gears(k=K, error=0.0, speed=speed, period=series.period, series=series)
 
 
+def mesh_periodic(kappa, H, periods, sidebands=0.02):
+    """κ with its harmonics off the multiples of `periods` scaled by `sidebands` (the block preconditioner's case)."""
+    j = np.arange(-2 * H, 2 * H + 1)
+    return np.where(j % periods == 0, kappa, sidebands * kappa)
+
+
 def rms(delta):
     return np.sqrt(2 * np.sum(np.abs(delta[1:]) ** 2))
 
@@ -66,11 +72,46 @@ def test_the_sweep_balance_of_a_long_cycle_equals_its_dense_batch(monkeypatch):
     monkeypatch.setattr(sweep_point, "SWEEP_DENSE_HARMONICS", 1000)
     d0, r0 = sweep_point.balance(ctx, g)
     monkeypatch.setattr(sweep_point, "SWEEP_DENSE_HARMONICS", 10)
-    monkeypatch.setattr(mesh_balance, "DENSE_HARMONICS", 10)
+    monkeypatch.setattr(sweep_point, "DENSE_HARMONICS", 10)  # the block's balances by GMRES in lockstep
     d1, r1 = sweep_point.balance(ctx, g)
     assert d1.shape == d0.shape and r1.shape == r0.shape
-    assert np.max(np.abs(d1 - d0)) <= 1e-9 * np.max(np.abs(d0))
-    assert np.max(np.abs(r1 - r0)) <= 1e-9 * np.max(np.abs(r0))
+    assert np.max(np.abs(d1 - d0)) <= 1e-12 * np.max(np.abs(d0))
+    assert np.max(np.abs(r1 - r0)) <= 1e-12 * np.max(np.abs(r0))
+
+
+@pytest.mark.parametrize("periods", [1, 11])
+def test_a_balance_solved_in_a_batch_is_the_one_solved_alone_bit_for_bit(periods):
+    """`solve_iterative` in lockstep: each speed's answer and residual the same bits alone, in a batch of five
+    (speeds that converge at different steps), in batches of two and in another order; with and without the block
+    preconditioner."""
+    H = 300
+    s = system(11, harmonics=H)
+    kappa, ke = excitation_harmonics(s.mesh, H)
+    if periods > 1:  # κ on the multiples of 11: the block preconditioner
+        kappa = mesh_periodic(kappa, H, periods)
+    n = np.arange(H + 1)
+    g = np.array([1.0 / (K * (1 - (n / 11 / ratio) ** 2 + 0.05j)) for ratio in (0.5, 0.9, 1.0, 1.3, 3.0)])
+    g[:, 0] = 1.0 / K
+    assert (mesh_balance._preconditioner(mesh_balance._two_sided(g[0]), kappa, H) is None) == (periods == 1)
+    batch = mesh_balance.solve_iterative(g, kappa, ke[H:], 1e-5)
+    order = [3, 0, 4, 2]
+    other = mesh_balance.solve_iterative(g[order], kappa, ke[H:], 1e-5)
+    with pytest.MonkeyPatch.context() as mp:  # batches of two
+        mp.setattr(mesh_balance, "LOCKSTEP_BYTES", 2 * 8 * 2 * (H + 1) * (mesh_balance.RESTART + 1))
+        pairs = mesh_balance.solve_iterative(g, kappa, ke[H:], 1e-5)
+    assert all(np.array_equal(a, b) for a, b in zip(pairs, batch))
+    for i in range(g.shape[0]):
+        alone = mesh_balance.solve_iterative(g[i:i + 1], kappa, ke[H:], 1e-5)
+        for a, b in zip(alone, batch):
+            assert np.array_equal(a[0], b[i])
+        if i in order:
+            for a, b in zip(alone, other):
+                assert np.array_equal(a[0], b[order.index(i)])
+    dense = [mesh_balance.solve_balance(gi, kappa, ke[H:], 1e-5, method="dense") for gi in g]
+    for i, (d0, r0, _) in enumerate(dense):
+        assert np.max(np.abs(batch[0][i] - d0)) <= 1e-12 * np.max(np.abs(d0))
+        assert np.max(np.abs(batch[1][i] - r0)) <= 1e-12 * np.max(np.abs(r0))
+    assert np.all(batch[2] <= mesh_balance.TOLERANCE)
 
 
 def test_the_preconditioner_is_exact_for_a_mesh_periodic_stiffness():
@@ -104,18 +145,19 @@ def test_the_convolution_by_real_ffts_equals_the_direct_sum(H, support):
     assert np.max(np.abs(fast - direct)) <= 1e-13 * max(np.max(np.abs(direct)), 1.0)
 
 
-@pytest.mark.parametrize("periods, blocks", [(7, True), (7, False), (13, False)])
-def test_the_iterative_balance_holds_the_dense_one_to_round_off(monkeypatch, periods, blocks):
+@pytest.mark.parametrize("periods, blocks", [(13, True), (7, False), (13, False)])
+def test_the_iterative_balance_holds_the_dense_one_to_round_off(periods, blocks):
     """The GMRES answer (with and without the block preconditioner) against the dense LU, at H = 320: the same
     δ_n and r_n to 1e-12 of the largest, and the residuals both report below the tolerance."""
     H = 320
     s = system(periods, harmonics=H, ratio=0.9)
     kappa, ke = excitation_harmonics(s.mesh, H)
+    if blocks:
+        kappa = mesh_periodic(kappa, H, periods)
     g = 1.0 / (K * (1 - (np.arange(H + 1) / periods / 0.9) ** 2 + 0.05j))
     g[0] = 1.0 / K  # the static receptance: real
+    assert (mesh_balance._preconditioner(mesh_balance._two_sided(g), kappa, H) is not None) == blocks
     d0, r0, res0 = mesh_balance.solve_balance(g, kappa, ke[H:], 1e-5, method="dense")
-    if not blocks:
-        monkeypatch.setattr(mesh_balance, "MOST_BLOCK", 0)
     d1, r1, res1 = mesh_balance.solve_balance(g, kappa, ke[H:], 1e-5, method="iterative")
     assert np.max(np.abs(d1 - d0)) <= 1e-12 * np.max(np.abs(d0))
     assert np.max(np.abs(r1 - r0)) <= 1e-12 * np.max(np.abs(r0))

@@ -27,7 +27,7 @@ from scipy.linalg import solve_triangular
 from ..errors import ConvergenceError
 from ..threads import single_blas_thread
 
-__all__ = ["solve_balance", "solve_dense", "real_parts",
+__all__ = ["solve_balance", "solve_dense", "solve_iterative", "real_parts",
            "balance_memory", "balance_seconds", "DENSE_HARMONICS", "SWEEP_DENSE_HARMONICS",
            "TOLERANCE"]
 
@@ -40,6 +40,9 @@ TOLERANCE = 1e-13
 #: bytes of the dense balances built and solved at a time (`solve_dense`): a few matrices that stay in the cache
 #: (a whole block's, 4.5 MB at H = 93 and 16 speeds, is read from memory three times: 1.9× slower)
 CACHE_BYTES = 2 ** 20
+#: bytes of the GMRES bases that `solve_iterative` holds at a time: the balances it solves in lockstep (8 at
+#: H = 972, one from H ≈ 8000: then the memory of one balance, `balance_memory`)
+LOCKSTEP_BYTES = 2 ** 23
 #: GMRES restart length and most restarts
 RESTART, MOST_RESTARTS = 60, 40
 #: a GMRES basis vector is orthogonalised a second time when the first pass leaves less than this fraction of its
@@ -74,7 +77,8 @@ def solve_balance(g, kappa, forcing, static_delta, *, method=None, parts=None):
         return _dense(g, kappa, forcing, static_delta, real_parts(kappa, H) if parts is None else parts)
     if method != "iterative":
         raise ValueError(f"method must be 'dense' or 'iterative', got {method!r}")
-    return _iterative(g, kappa, forcing, static_delta)
+    delta, r, residual = solve_iterative(g[None], kappa, forcing, static_delta)
+    return delta[0], r[0], float(residual[0])
 
 
 def balance_memory(harmonics: int) -> float:
@@ -193,7 +197,8 @@ class _Convolution:
         self.kappa_signal = self.size * sfft.irfft(kappa[2 * H:2 * H + K + 1], self.size)  # Σ_j κ_j e^{2πijt/L}
 
     def __call__(self, d):
-        return sfft.rfft(self.kappa_signal * sfft.irfft(d, self.size))[:self.H + 1]
+        """c_0..c_H of δ_0..δ_H (the last axis; any leading axes: one transform each)."""
+        return sfft.rfft(self.kappa_signal * sfft.irfft(d, self.size, axis=-1), axis=-1)[..., :self.H + 1]
 
 
 def _two_sided(x):
@@ -201,97 +206,130 @@ def _two_sided(x):
     return np.concatenate([np.conj(x[:0:-1]), x])
 
 
-def _iterative(g, kappa, forcing, static_delta):
-    """GMRES on the real form of the two-sided system (δ_{−n} = conj δ_n): the unknowns u_n = s_n δ_n, n = 0..H
-    (s_0 = 1, s_n = √2) as 2H + 2 reals, whose Euclidean norm is that of the two-sided δ_{−H..H} (GMRES minimises
-    the two-sided residual; Im u_0 stays 0: δ_0 is real, as in the dense reference). The convolution by real FFTs
-    (`_Convolution`); right-preconditioned by the mesh-periodic block solve."""
-    H = g.size - 1
-    s = np.full(H + 1, np.sqrt(2.0))
+def solve_iterative(g, kappa, forcing, static_delta):
+    """δ_n (S, H+1), r_n (S, H+1) and the relative residuals (S,) of S balances at once (receptances g (S, H+1),
+    one κ and forcing) by `_gmres` in lockstep: GMRES on the real form of the two-sided system (δ_{−n} = conj δ_n)
+    in the unknowns u_n = s_n δ_n, n = 0..H (s_0 = 1, s_n = √2) as 2H + 2 reals, whose Euclidean norm is that of the
+    two-sided δ_{−H..H} (GMRES minimises the two-sided residual; Im u_0 stays 0: δ_0 is real, as in the dense
+    reference); the convolutions by real FFTs (`_Convolution`), a batch's in one call; right-preconditioned by the
+    mesh-periodic block solve. Each balance's arithmetic is its own: its answer does not depend on the batch it is
+    in, bit for bit; batches of `LOCKSTEP_BYTES`."""
+    g = np.atleast_2d(g)
+    S, h = g.shape
+    H = h - 1
+    chunk = max(1, LOCKSTEP_BYTES // (8 * 2 * h * (RESTART + 1)))
+    if S > chunk:
+        parts = [solve_iterative(g[i:i + chunk], kappa, forcing, static_delta) for i in range(0, S, chunk)]
+        return tuple(np.concatenate(x) for x in zip(*parts))
+    s = np.full(h, np.sqrt(2.0))
     s[0] = 1.0
     sg, inv = s * g, 1.0 / s
     b = g * forcing
-    b[0] = b[0].real + static_delta
+    b[:, 0] = b[:, 0].real + static_delta
     conv = _Convolution(kappa, H)
-    last = [None]  # the convolution of the last product: GMRES's last is that of its answer
+    answer = np.empty((S, h), complex)  # the convolution of each answer (its last product: the residual's)
 
-    def product(x):
+    def product(x, rows, keep=False):
         u = x.view(complex)
-        last[0] = c = conv(u * inv)
-        y = u + sg * c
-        y[0] = y[0].real  # row Im 0 dropped, as the dense reference does (Im u_0 stays 0)
+        c = conv(u * inv)
+        if keep:
+            answer[rows] = c
+        y = u + sg[rows] * c
+        y[:, 0] = y[:, 0].real  # row Im 0 dropped, as the dense reference does (Im u_0 stays 0)
         return y.view(float)
 
-    block = _preconditioner(_two_sided(g), kappa, H)
-    M = None if block is None else (lambda v: (s * (block @ _two_sided(v.view(complex) * inv))[H:]).view(float))
+    blocks = [_preconditioner(_two_sided(gi), kappa, H) for gi in g]
+    M = None
+    if blocks[0] is not None:  # the classes depend on κ alone: all or none
+        def M(v, rows):
+            u = v.view(complex) * inv
+            return np.array([s * (blocks[i] @ _two_sided(ui))[H:] for i, ui in zip(rows, u)]).view(float)
     rhs = (s * b).view(float)
-    scale = max(np.linalg.norm(rhs), 1e-300)
+    scale = np.maximum(np.sqrt(_row_dots(rhs, rhs)), 1e-300)
     with single_blas_thread():
         x, residual = _gmres(product, rhs, M, TOLERANCE * scale, RESTART, MOST_RESTARTS)
-    residual /= scale
-    if not residual <= TOLERANCE:
+    residual = residual / scale
+    if not np.all(residual <= TOLERANCE):
         raise ConvergenceError(
             f"harmonic balance: the iterative solve of the {2 * H + 1}-harmonic mesh system reached a relative "
-            f"residual of {residual:.3g} after {MOST_RESTARTS} restarts of {RESTART} (asked {TOLERANCE:g}); fewer "
-            "--harmonics or a shorter excitation cycle (--cycle mesh) keep it to the dense solve")
-    return x.view(complex) * inv, last[0] - forcing, residual
+            f"residual of {residual.max():.3g} after {MOST_RESTARTS} restarts of {RESTART} (asked {TOLERANCE:g}); "
+            "fewer --harmonics or a shorter excitation cycle (--cycle mesh) keep it to the dense solve")
+    return x.view(complex) * inv, answer - forcing, residual
+
+
+def _row_dots(a, b):
+    """a_s · b_s of each row (a stacked BLAS product: each row's bits its own, in any batch)."""
+    return np.matmul(a[:, None, :], b[:, :, None])[:, 0, 0]
 
 
 def _gmres(product, b, precondition, tolerance, restart, most_restarts):
-    """x with ‖b − A x‖ ≤ ``tolerance`` by restarted GMRES (right-preconditioned by the linear map
-    ``precondition``, or none; classical Gram–Schmidt against the basis, twice where `REORTHOGONALISE` asks it;
-    Givens rotations for the least squares),
-    and the true residual ‖b − A x‖ of the x returned (computed at each restart: the stopping test)."""
+    """X (S, n) with ‖b_s − A_s x_s‖ ≤ ``tolerance`` (S,) for S systems by restarted GMRES in lockstep, and the true
+    residuals (S,) of the X returned (computed at each restart: the stopping test). ``product(X, rows, keep)``:
+    A_s x_s of the systems ``rows`` (``keep``: the residual's product of an answer); right-preconditioned by the
+    linear maps ``precondition(V, rows)`` or none. Classical Gram–Schmidt against each system's basis, twice where
+    `REORTHOGONALISE` asks it; the Hessenberg matrices' QR by Givens rotations, their product Qᵀ kept (the new
+    column rotated by one small product, the residual estimate β |Qᵀ_{j+1,0}|). A system stops at its own
+    step; the others go on."""
+    S, n = b.shape
     x = np.zeros_like(b)
     r = b.copy()
-    beta = float(np.linalg.norm(r))
+    beta = np.sqrt(_row_dots(r, r))
     for _ in range(most_restarts):
-        if beta <= tolerance:
+        live = np.flatnonzero(beta > tolerance)
+        if not live.size:
             break
-        V = np.empty((restart + 1, b.size))
-        R = np.zeros((restart + 1, restart))
-        cs, sn = np.zeros(restart), np.zeros(restart)
-        z = np.zeros(restart + 1)
-        z[0] = beta
-        V[0] = r / beta
-        k = 0
+        m = live.size
+        V = np.empty((m, restart + 1, n))
+        R = np.zeros((m, restart, restart))
+        Qt = np.zeros((m, restart + 1, restart + 1))
+        Qt[:, np.arange(restart + 1), np.arange(restart + 1)] = 1.0
+        V[:, 0] = r[live] / beta[live, None]
+        k = np.zeros(m, int)
+        run = np.arange(m)  # the systems (positions in live) still iterating
+        at, on = slice(None), live  # run as a slice while every system runs (views, not copies)
         for j in range(restart):
-            w = product(V[j] if precondition is None else precondition(V[j]))
-            before = math.sqrt(w @ w)
-            h = V[:j + 1] @ w
-            w -= h @ V[:j + 1]
-            norm = math.sqrt(w @ w)
-            if norm < REORTHOGONALISE * before:  # cancellation: a second pass, orthogonal to round-off again
-                h2 = V[:j + 1] @ w
-                w -= h2 @ V[:j + 1]
-                h += h2
-                norm = math.sqrt(w @ w)
-            col = [*h.tolist(), norm]
-            for i in range(j):  # the earlier rotations
-                a, c = col[i], col[i + 1]
-                col[i], col[i + 1] = cs[i] * a + sn[i] * c, cs[i] * c - sn[i] * a
-            a, c = col[j], col[j + 1]
-            rho = float(np.hypot(a, c))
-            cs[j], sn[j] = (a / rho, c / rho) if rho > 0 else (1.0, 0.0)
-            col[j], col[j + 1] = rho, 0.0
-            R[:j + 1, j] = col[:j + 1]
-            z[j + 1] = -sn[j] * z[j]
-            z[j] *= cs[j]
-            k = j + 1
-            if abs(z[j + 1]) <= tolerance or norm == 0.0:
+            q = V[at, j]
+            w = product(q if precondition is None else precondition(q, on), on)
+            col = np.empty((run.size, j + 2))
+            for i, p in enumerate(run):  # each system's basis
+                wi, Vp = w[i], V[p, :j + 1]
+                before = math.sqrt(wi @ wi)
+                hh = Vp @ wi
+                wi -= hh @ Vp
+                norm = math.sqrt(wi @ wi)
+                if norm < REORTHOGONALISE * before:  # cancellation: a second pass, orthogonal to round-off again
+                    h2 = Vp @ wi
+                    wi -= h2 @ Vp
+                    hh += h2
+                    norm = math.sqrt(wi @ wi)
+                col[i, :j + 1], col[i, j + 1] = hh, norm
+            t = np.matmul(Qt[at, :j + 1, :j + 1], col[:, :j + 1, None])[:, :, 0]  # the earlier rotations
+            a, c = t[:, j], col[:, j + 1]
+            rho = np.hypot(a, c)
+            safe = np.where(rho > 0, rho, 1.0)
+            cj, sj = np.where(rho > 0, a / safe, 1.0)[:, None], np.where(rho > 0, c / safe, 0.0)[:, None]
+            R[at, :j, j] = t[:, :j]
+            R[at, j, j] = rho
+            top, low = Qt[at, j, :j + 2], Qt[at, j + 1, :j + 2]
+            Qt[at, j, :j + 2], Qt[at, j + 1, :j + 2] = cj * top + sj * low, cj * low - sj * top
+            k[at] = j + 1
+            going = (beta[on] * np.abs(Qt[at, j + 1, 0]) > tolerance[on]) & (c > 0.0)
+            if going.all():
+                V[at, j + 1] = w / c[:, None]
+                continue
+            V[run[going], j + 1] = w[going] / c[going, None]
+            run = run[going]
+            at, on = run, live[run]
+            if not run.size:
                 break
-            V[j + 1] = w / norm
-        y = _upper_solve(R[:k, :k], z[:k])
-        step = y @ V[:k]
-        x += step if precondition is None else precondition(step)
-        r = b - product(x)
-        beta = float(np.linalg.norm(r))
+        steps = np.empty((m, n))
+        for p in range(m):  # each system's least squares R y = β Qᵀ e_0
+            y = solve_triangular(R[p, :k[p], :k[p]], beta[live[p]] * Qt[p, :k[p], 0])
+            steps[p] = y @ V[p, :k[p]]
+        x[live] += steps if precondition is None else precondition(steps, live)
+        r[live] = b[live] - product(x[live], live, keep=True)
+        beta[live] = np.sqrt(_row_dots(r[live], r[live]))
     return x, beta
-
-
-def _upper_solve(R, z):
-    """R⁻¹ z of an upper triangular R (the GMRES least squares' small system)."""
-    return solve_triangular(R, z)
 
 
 def _period(kappa, H) -> int:

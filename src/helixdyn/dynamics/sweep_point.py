@@ -18,7 +18,7 @@ from scipy.sparse.csgraph import reverse_cuthill_mckee
 from ..errors import InputError
 from ..threads import single_blas_thread
 from .harmonic_balance import _aligned, excitation_harmonics  # the single-point solver's pattern and excitation
-from .mesh_balance import SWEEP_DENSE_HARMONICS, solve_balance, solve_dense
+from .mesh_balance import DENSE_HARMONICS, SWEEP_DENSE_HARMONICS, solve_balance, solve_dense, solve_iterative
 from .reduced import (
     STATE_SPACE_TOLERANCE,
     ModalBasis,
@@ -239,9 +239,13 @@ def balance(ctx: TorqueContext, g):
     Since δ_{−n} = conj(δ_n) (a real response) it is solved as the real system of the same size in δ_0 and the real
     and imaginary parts of δ_1..δ_H (4× fewer FLOPs than the complex one; `mesh_balance.solve_dense`, one batched
     LAPACK call for the block). Beyond `SWEEP_DENSE_HARMONICS` (the
-    batch of dense matrices, S (2H+1)² complex, would not fit) one speed at a time by `mesh_balance.solve_balance`."""
+    batch of dense matrices, S (2H+1)² complex, would not fit) one speed at a time by `mesh_balance.solve_balance`;
+    beyond `mesh_balance.DENSE_HARMONICS` by `mesh_balance.solve_iterative` for the block at once."""
     H = ctx.harmonics
-    if H > SWEEP_DENSE_HARMONICS:  # one speed at a time (dense or iterative by H alone: the same answer per block)
+    if H > DENSE_HARMONICS:  # iterative, the block's balances in lockstep (each one's answer its own, bit for bit)
+        dn, r, _ = solve_iterative(g, ctx.kappa, ctx.ke[H:], ctx.static_delta)
+        return np.concatenate([np.conj(dn[:, :0:-1]), dn], axis=1), r
+    if H > SWEEP_DENSE_HARMONICS:  # dense, one speed at a time
         solved = [solve_balance(gi, ctx.kappa, ctx.ke[H:], ctx.static_delta) for gi in g]
         delta = np.array([np.concatenate([np.conj(d[:0:-1]), d]) for d, _, _ in solved])
         return delta, np.array([r for _, r, _ in solved])
