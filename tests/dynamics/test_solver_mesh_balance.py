@@ -114,6 +114,16 @@ def test_a_balance_solved_in_a_batch_is_the_one_solved_alone_bit_for_bit(periods
     assert np.all(batch[2] <= mesh_balance.TOLERANCE)
 
 
+def test_a_balance_without_excitation_is_zero():
+    """b = 0 (no receptance, no static deflection): δ = 0 and r = −(k_m e_m) without an iteration."""
+    H = 900
+    s = system(7, harmonics=H)
+    kappa, ke = excitation_harmonics(s.mesh, H)
+    delta, r, residual = mesh_balance.solve_iterative(np.zeros((2, H + 1), complex), kappa, ke[H:], 0.0)
+    assert np.array_equal(delta, np.zeros_like(delta)) and np.array_equal(r, -np.stack([ke[H:]] * 2))
+    assert np.all(residual == 0.0)
+
+
 def test_the_preconditioner_is_exact_for_a_mesh_periodic_stiffness():
     """κ only on the multiples of P: the residue classes decouple exactly, one application solves the system."""
     H, P = 200, 9

@@ -227,7 +227,7 @@ def solve_iterative(g, kappa, forcing, static_delta):
     b = g * forcing
     b[:, 0] = b[:, 0].real + static_delta
     conv = _Convolution(kappa, H)
-    answer = np.empty((S, h), complex)  # the convolution of each answer (its last product: the residual's)
+    answer = np.zeros((S, h), complex)  # the convolution of each answer (its last product: the residual's; 0: x = 0)
 
     def product(x, rows, keep=False):
         u = x.view(complex)
