@@ -93,7 +93,8 @@ def balance_memory(harmonics: int) -> float:
 
 def balance_seconds(harmonics: int, flop_seconds: float) -> float:
     """Seconds of `solve_balance` at H harmonics: the dense LU of the (2H+1) real system, or a few hundred FFT
-    products of length ≈ 6H (counted at a twentieth of the dense flop rate)."""
+    products counted at length 6H (an upper bound: the real FFTs are of length 2H + K + 1 ≤ 4H + 1) at a twentieth
+    of the dense flop rate."""
     h = int(harmonics) + 1
     if h - 1 <= DENSE_HARMONICS:
         return (2.0 * h) ** 3 * 2 / 3 * flop_seconds + 40.0 * h * h * flop_seconds
