@@ -6,8 +6,9 @@ The equations (`harmonic_balance`) for the DTE harmonics δ_n, |n| ≤ H, with �
 
 Up to `DENSE_HARMONICS` they are solved densely (the reference: a real (2H+1) system, O(H²) memory, O(H³) time).
 Beyond it the dense matrices of a long excitation cycle (a hunting cycle of thousands of mesh periods: H in the
-ten thousands) do not fit in memory, and the same two-sided system is solved by GMRES (scipy.sparse.linalg) with
-the convolution Σ_m κ_{n−m} δ_m done by FFT (O(H log H) per product, O(H) memory). Its preconditioner is the
+ten thousands) do not fit in memory, and the same system is solved by GMRES (restarted, in the real unknowns of
+δ_0..δ_H) with the convolution Σ_m κ_{n−m} δ_m done by real FFTs of the time signals (O(H log H) per product,
+O(H) memory). Its preconditioner is the
 exact solve of the mesh-periodic part of the operator: κ of a cycle of P mesh periods is concentrated on the
 multiples of P (the tooth-to-tooth errors add small sidebands), and keeping only κ_{jP} decouples the harmonics
 into the P residue classes n mod P, each a small dense block of about (2H+1)/P unknowns. The iteration stops at a
@@ -16,14 +17,17 @@ relative residual of `TOLERANCE`, which is reported like the dense solve's; a so
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import scipy.fft as sfft
 import scipy.sparse.linalg as spla
+from scipy.linalg import solve_triangular
 
 from ..errors import ConvergenceError
 from ..threads import single_blas_thread
 
-__all__ = ["solve_balance", "solve_dense", "real_parts",
+__all__ = ["solve_balance", "solve_dense", "solve_iterative", "real_parts",
            "balance_memory", "balance_seconds", "DENSE_HARMONICS", "SWEEP_DENSE_HARMONICS",
            "TOLERANCE"]
 
@@ -36,8 +40,14 @@ TOLERANCE = 1e-13
 #: bytes of the dense balances built and solved at a time (`solve_dense`): a few matrices that stay in the cache
 #: (a whole block's, 4.5 MB at H = 93 and 16 speeds, is read from memory three times: 1.9× slower)
 CACHE_BYTES = 2 ** 20
+#: bytes of the GMRES bases that `solve_iterative` holds at a time: the balances it solves in lockstep (8 at
+#: H = 972, one from H ≈ 8000: then the memory of one balance, `balance_memory`)
+LOCKSTEP_BYTES = 2 ** 23
 #: GMRES restart length and most restarts
 RESTART, MOST_RESTARTS = 60, 40
+#: a GMRES basis vector is orthogonalised a second time when the first pass leaves less than this fraction of its
+#: norm (Daniel, Gragg, Kaufman and Stewart's criterion: the cancellation that would lose orthogonality)
+REORTHOGONALISE = 1 / np.sqrt(2.0)
 #: the preconditioner's residue classes are used only up to this block size (else no preconditioner); its blocks
 #: and their inverses hold at most about 48 (2H+1) MOST_BLOCK bytes
 MOST_BLOCK = 64
@@ -67,7 +77,8 @@ def solve_balance(g, kappa, forcing, static_delta, *, method=None, parts=None):
         return _dense(g, kappa, forcing, static_delta, real_parts(kappa, H) if parts is None else parts)
     if method != "iterative":
         raise ValueError(f"method must be 'dense' or 'iterative', got {method!r}")
-    return _iterative(g, kappa, forcing, static_delta)
+    delta, r, residual = solve_iterative(g[None], kappa, forcing, static_delta)
+    return delta[0], r[0], float(residual[0])
 
 
 def balance_memory(harmonics: int) -> float:
@@ -75,17 +86,19 @@ def balance_memory(harmonics: int) -> float:
     h = int(harmonics) + 1
     if h - 1 <= DENSE_HARMONICS:
         return 150.0 * h * h
-    # Krylov basis, FFT work arrays, the preconditioner's blocks counted at half the largest allowed (a factor 2)
-    return 16.0 * (2 * h) * (RESTART + 20 + 1.5 * MOST_BLOCK)
+    # the real Krylov basis, FFT work arrays, the preconditioner's blocks and their inverses (complex) counted at
+    # half the largest allowed (a factor 2)
+    return 8.0 * (2 * h) * (RESTART + 21 + 2 * MOST_BLOCK)
 
 
 def balance_seconds(harmonics: int, flop_seconds: float) -> float:
     """Seconds of `solve_balance` at H harmonics: the dense LU of the (2H+1) real system, or a few hundred FFT
-    products of length ≈ 6H (counted at a twentieth of the dense flop rate)."""
+    products counted at length 6H (an upper bound: the real FFTs are of length 2H + K + 1 ≤ 4H + 1) at a twentieth
+    of the dense flop rate."""
     h = int(harmonics) + 1
     if h - 1 <= DENSE_HARMONICS:
         return (2.0 * h) ** 3 * 2 / 3 * flop_seconds + 40.0 * h * h * flop_seconds
-    n = 6 * h
+    n = 4 * h
     return 300 * 10.0 * n * np.log2(n) * flop_seconds * 20  # FFTs run far below the dense flop rate
 
 
@@ -172,16 +185,21 @@ def solve_dense(g, kappa, forcing, static_delta, *, residual=False):
 
 
 class _Convolution:
-    """c_n = Σ_{|m| ≤ H} κ_{n−m} d_m for |n| ≤ H by FFT, the transform of κ computed once."""
+    """c_n = Σ_m κ_{n−m} δ_m for n = 0..H of a real signal's harmonics δ_0..δ_H (δ_{−m} = conj δ_m) and κ_j
+    nonzero for |j| ≤ K (K ≤ 2H): the product of the real time signals of κ and δ by real FFTs of length
+    L ≥ 2H + K + 1, the least circular convolution whose outputs |n| ≤ H take no alias (the product spans ±(H + K):
+    a wrapped term n ± L lies beyond it). κ's signal made once."""
 
     def __init__(self, kappa, H):
         self.H = H
-        self.size = sfft.next_fast_len(6 * H + 1)
-        self.kappa_hat = sfft.fft(kappa, self.size)
+        nonzero = np.flatnonzero(kappa[2 * H:])
+        K = int(nonzero[-1]) if nonzero.size else 0
+        self.size = sfft.next_fast_len(2 * H + K + 1, real=True)
+        self.kappa_signal = self.size * sfft.irfft(kappa[2 * H:2 * H + K + 1], self.size)  # Σ_j κ_j e^{2πijt/L}
 
     def __call__(self, d):
-        full = sfft.ifft(self.kappa_hat * sfft.fft(d, self.size))
-        return full[2 * self.H:4 * self.H + 1]  # output index k is n = k − 3H (κ from −2H, d from −H)
+        """c_0..c_H of δ_0..δ_H (the last axis; any leading axes: one transform each)."""
+        return sfft.rfft(self.kappa_signal * sfft.irfft(d, self.size, axis=-1), axis=-1)[..., :self.H + 1]
 
 
 def _two_sided(x):
@@ -189,31 +207,130 @@ def _two_sided(x):
     return np.concatenate([np.conj(x[:0:-1]), x])
 
 
-def _iterative(g, kappa, forcing, static_delta):
-    """GMRES on the two-sided complex system with an FFT product and the mesh-periodic block preconditioner."""
-    H = g.size - 1
-    g2 = _two_sided(g)
-    b = g2 * _two_sided(forcing)
-    b[H] += static_delta
+def solve_iterative(g, kappa, forcing, static_delta):
+    """δ_n (S, H+1), r_n (S, H+1) and the relative residuals (S,) of S balances at once (receptances g (S, H+1),
+    one κ and forcing) by `_gmres` in lockstep: GMRES on the real form of the two-sided system (δ_{−n} = conj δ_n)
+    in the unknowns u_n = s_n δ_n, n = 0..H (s_0 = 1, s_n = √2) as 2H + 2 reals, whose Euclidean norm is that of the
+    two-sided δ_{−H..H} (GMRES minimises the two-sided residual; Im u_0 stays 0: δ_0 is real, as in the dense
+    reference); the convolutions by real FFTs (`_Convolution`), a batch's in one call; right-preconditioned by the
+    mesh-periodic block solve. Each balance's arithmetic is its own: its answer does not depend on the batch it is
+    in, bit for bit; batches of `LOCKSTEP_BYTES`."""
+    g = np.atleast_2d(g)
+    S, h = g.shape
+    H = h - 1
+    chunk = max(1, LOCKSTEP_BYTES // (8 * 2 * h * (RESTART + 1)))
+    if S > chunk:
+        parts = [solve_iterative(g[i:i + chunk], kappa, forcing, static_delta) for i in range(0, S, chunk)]
+        return tuple(np.concatenate(x) for x in zip(*parts))
+    s = np.full(h, np.sqrt(2.0))
+    s[0] = 1.0
+    sg, inv = s * g, 1.0 / s
+    b = g * forcing
+    b[:, 0] = b[:, 0].real + static_delta
     conv = _Convolution(kappa, H)
-    N = 2 * H + 1
+    answer = np.zeros((S, h), complex)  # the convolution of each answer (its last product: the residual's; 0: x = 0)
 
-    def product(d):
-        return d + g2 * conv(d)
+    def product(x, rows, keep=False):
+        u = x.view(complex)
+        c = conv(u * inv)
+        if keep:
+            answer[rows] = c
+        y = u + sg[rows] * c
+        y[:, 0] = y[:, 0].real  # row Im 0 dropped, as the dense reference does (Im u_0 stays 0)
+        return y.view(float)
 
-    A = spla.LinearOperator((N, N), matvec=product, dtype=complex)
-    M = _preconditioner(g2, kappa, H)
-    scale = max(np.linalg.norm(b), 1e-300)
+    blocks = [_preconditioner(_two_sided(gi), kappa, H) for gi in g]
+    M = None
+    if blocks[0] is not None:  # the classes depend on κ alone: all or none
+        def M(v, rows):
+            u = v.view(complex) * inv
+            return np.array([s * (blocks[i] @ _two_sided(ui))[H:] for i, ui in zip(rows, u)]).view(float)
+    rhs = (s * b).view(float)
+    scale = np.maximum(np.sqrt(_row_dots(rhs, rhs)), 1e-300)
     with single_blas_thread():
-        d, info = spla.gmres(A, b, rtol=TOLERANCE, atol=0.0, restart=RESTART, maxiter=MOST_RESTARTS, M=M)
-    residual = float(np.linalg.norm(product(d) - b) / scale)
-    if info != 0 or not residual <= 10 * TOLERANCE:
+        x, residual = _gmres(product, rhs, M, TOLERANCE * scale, RESTART, MOST_RESTARTS)
+    residual = residual / scale
+    if not np.all(residual <= TOLERANCE):
         raise ConvergenceError(
-            f"harmonic balance: the iterative solve of the {N}-harmonic mesh system reached a relative residual of "
-            f"{residual:.3g} after {MOST_RESTARTS} restarts of {RESTART} (asked {TOLERANCE:g}); fewer --harmonics "
-            "or a shorter excitation cycle (--cycle mesh) keep it to the dense solve")
-    delta = 0.5 * (d[H:] + np.conj(d[H::-1]))  # the conjugate symmetry, held to the residual, made exact
-    return delta, conv(_two_sided(delta))[H:] - forcing, residual
+            f"harmonic balance: the iterative solve of the {2 * H + 1}-harmonic mesh system reached a relative "
+            f"residual of {residual.max():.3g} after {MOST_RESTARTS} restarts of {RESTART} (asked {TOLERANCE:g}); "
+            "fewer --harmonics or a shorter excitation cycle (--cycle mesh) keep it to the dense solve")
+    return x.view(complex) * inv, answer - forcing, residual
+
+
+def _row_dots(a, b):
+    """a_s · b_s of each row (a stacked BLAS product: each row's bits its own, in any batch)."""
+    return np.matmul(a[:, None, :], b[:, :, None])[:, 0, 0]
+
+
+def _gmres(product, b, precondition, tolerance, restart, most_restarts):
+    """X (S, n) with ‖b_s − A_s x_s‖ ≤ ``tolerance`` (S,) for S systems by restarted GMRES in lockstep, and the true
+    residuals (S,) of the X returned (computed at each restart: the stopping test). ``product(X, rows, keep)``:
+    A_s x_s of the systems ``rows`` (``keep``: the residual's product of an answer); right-preconditioned by the
+    linear maps ``precondition(V, rows)`` or none. Classical Gram–Schmidt against each system's basis, twice where
+    `REORTHOGONALISE` asks it; the Hessenberg matrices' QR by Givens rotations, their product Qᵀ kept (the new
+    column rotated by one small product, the residual estimate β |Qᵀ_{j+1,0}|). A system stops at its own
+    step; the others go on."""
+    S, n = b.shape
+    x = np.zeros_like(b)
+    r = b.copy()
+    beta = np.sqrt(_row_dots(r, r))
+    for _ in range(most_restarts):
+        live = np.flatnonzero(beta > tolerance)
+        if not live.size:
+            break
+        m = live.size
+        V = np.empty((m, restart + 1, n))
+        R = np.zeros((m, restart, restart))
+        Qt = np.zeros((m, restart + 1, restart + 1))
+        Qt[:, np.arange(restart + 1), np.arange(restart + 1)] = 1.0
+        V[:, 0] = r[live] / beta[live, None]
+        k = np.zeros(m, int)
+        run = np.arange(m)  # the systems (positions in live) still iterating
+        at, on = slice(None), live  # run as a slice while every system runs (views, not copies)
+        for j in range(restart):
+            q = V[at, j]
+            w = product(q if precondition is None else precondition(q, on), on)
+            col = np.empty((run.size, j + 2))
+            for i, p in enumerate(run):  # each system's basis
+                wi, Vp = w[i], V[p, :j + 1]
+                before = math.sqrt(wi @ wi)
+                hh = Vp @ wi
+                wi -= hh @ Vp
+                norm = math.sqrt(wi @ wi)
+                if norm < REORTHOGONALISE * before:  # cancellation: a second pass, orthogonal to round-off again
+                    h2 = Vp @ wi
+                    wi -= h2 @ Vp
+                    hh += h2
+                    norm = math.sqrt(wi @ wi)
+                col[i, :j + 1], col[i, j + 1] = hh, norm
+            t = np.matmul(Qt[at, :j + 1, :j + 1], col[:, :j + 1, None])[:, :, 0]  # the earlier rotations
+            a, c = t[:, j], col[:, j + 1]
+            rho = np.hypot(a, c)
+            safe = np.where(rho > 0, rho, 1.0)
+            cj, sj = np.where(rho > 0, a / safe, 1.0)[:, None], np.where(rho > 0, c / safe, 0.0)[:, None]
+            R[at, :j, j] = t[:, :j]
+            R[at, j, j] = rho
+            top, low = Qt[at, j, :j + 2], Qt[at, j + 1, :j + 2]
+            Qt[at, j, :j + 2], Qt[at, j + 1, :j + 2] = cj * top + sj * low, cj * low - sj * top
+            k[at] = j + 1
+            going = (beta[on] * np.abs(Qt[at, j + 1, 0]) > tolerance[on]) & (c > 0.0)
+            if going.all():
+                V[at, j + 1] = w / c[:, None]
+                continue
+            V[run[going], j + 1] = w[going] / c[going, None]
+            run = run[going]
+            at, on = run, live[run]
+            if not run.size:
+                break
+        steps = np.empty((m, n))
+        for p in range(m):  # each system's least squares R y = β Qᵀ e_0
+            y = solve_triangular(R[p, :k[p], :k[p]], beta[live[p]] * Qt[p, :k[p], 0])
+            steps[p] = y @ V[p, :k[p]]
+        x[live] += steps if precondition is None else precondition(steps, live)
+        r[live] = b[live] - product(x[live], live, keep=True)
+        beta[live] = np.sqrt(_row_dots(r[live], r[live]))
+    return x, beta
 
 
 def _period(kappa, H) -> int:
