@@ -149,15 +149,33 @@ def pair_row(flops):
         dense = 2.0 * n ** 3 / 3 if x.harmonics <= SWEEP_DENSE_HARMONICS else 0.0
         return x.harmonics * 8.0 * sum(ch.operations for ch in group.chains) + dense
     ratio = floor(c, groups["webbed_wheel"]) / floor(p, groups["yuan2018"])
+    in_band = _modes_below(c, speeds["webbed_wheel"].max())
+    chain_floor = floor(c, groups["webbed_wheel"]) / flops
     return dict(what=f"sweep point of a user's z 31/67 pair (`webbed_wheel` grade 6, 300 N m, a pinion revolution: "
                      f"H = {c.harmonics}, {c.n} free DOF) against the paper case's point (H = {p.harmonics}, "
                      f"{p.n} DOF), both by the shared receptances, same run: {pair / paper:.1f}× per point, harmonic "
                      f"count {c.harmonics / p.harmonics:.1f}×, floor {ratio:.0f}×; target within 2× "
-                     f"({'met' if pair <= 2 * paper else 'not met'})",
+                     f"({'met' if pair <= 2 * paper else 'not met'}: 2× the paper case's point is "
+                     f"{2e3 * paper:.2f} ms, {'below' if 2 * paper < chain_floor else 'above'} this pair's floor; "
+                     f"{in_band[0]} of its {c.n} modes lie below the top harmonic's frequency at "
+                     f"{speeds['webbed_wheel'].max():.0f} r/min, so a modal basis keeps nearly all of them)",
                 unit="ms", measured=1e3 * pair, floor=1e3 * floor(c, groups["webbed_wheel"]) / flops,
                 bound="the chains' eliminations per harmonic (+ the real (2H+1) balance's LU where dense) at dgemm "
                       "rate",
                 peer=1e3 * paper, peer_name="the paper case's point")
+
+
+def _modes_below(ctx, speed_rpm):
+    """(modes of the context's (K̄, M) below the frequency of its top harmonic H at ``speed_rpm``, all modes): how
+    much of the model a modal basis that resolves every harmonic must keep."""
+    import scipy.sparse as sp
+
+    from helixdyn.dynamics.reduced import modal_basis
+    shape = (ctx.n, ctx.n)
+    basis = modal_basis(*(sp.csc_matrix((d, ctx.indices, ctx.indptr), shape=shape)
+                          for d in (ctx.k_data, ctx.m_data, ctx.c_data, ctx.g_data)), ctx.V, ctx.out_dofs)
+    top = ctx.harmonics * ctx.order * speed_rpm * 2.0 * np.pi / 60.0  # [rad/s]
+    return int(np.sum(basis.eigenvalues < top * top)), basis.eigenvalues.size
 
 
 def newmark_checked_row(system, flops):
