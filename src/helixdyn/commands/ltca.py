@@ -83,7 +83,7 @@ def run(args) -> int:
                     estimate=ltca_cost(pair, errors, torques, model),
                     note=file_note(pair, errors, torques, model, args.fields)) as out:
         # the folder is claimed and the budget checked (--estimate has stopped above): the figure worker forks
-        # now, before the LTCA's heavy imports, which it overlaps
+        # now, before the LTCA's heavy imports (xarray, scipy), which its import of matplotlib overlaps
         with FigureJobs(enabled=not args.no_figures) as figures:
             _run(args, out, figures, case, pair, errors, torques, model)
     print(f"results written to {folder}/ (ltca.nc, summary.csv{'' if args.no_figures else ', figures'})")
@@ -208,22 +208,24 @@ def _model_overrides(args) -> dict:
 
 
 def _submit_figures(figures, out, ds, coupled: bool) -> None:
-    """Queue the LTCA's figures (each gets only the variables it draws: less to pickle for the worker), the
-    costliest first: the two drawing processes take the next one when free, so they finish together."""
+    """Queue the LTCA's figures, the costliest first: the two drawing processes take the next one when free, so
+    they finish together. Each gets the plain arrays of what it draws (`helixdyn.figures.ltca.curve_arrays`, ...):
+    the worker, forked before xarray is imported, never imports it (the data pickle as numpy arrays)."""
+    from ..figures.contact_pattern import pattern_arrays
+    from ..figures.ltca import curve_arrays, face_load_arrays, separation_arrays
     from .render import DPI
 
-    # pictures drawn with one panel axes (`contact_pattern_picture`): the same pixels as plot_contact_pattern's
-    pattern = "contact_pattern.contact_pattern_picture"
-    figures.submit(out, "contact_pattern.png", pattern, ds[["load_intensity", "pinion_roll"]], dpi=DPI)
-    face = ["face_load", "face_load_factor"]
+    # pictures drawn with one panel axes (`draw_pattern_picture`): the same pixels as plot_contact_pattern's
+    pattern = "contact_pattern.draw_pattern_picture"
+    figures.submit(out, "contact_pattern.png", pattern, pattern_arrays(ds), dpi=DPI)
     if coupled:
         figures.submit(out, "contact_pattern_uncoupled.png", pattern,
-                       ds[["load_intensity_uncoupled", "pinion_roll"]], variable="load_intensity_uncoupled", dpi=DPI)
-        face += ["face_load_uncoupled", "face_load_factor_uncoupled", "system_misalignment"]
+                       pattern_arrays(ds, variable="load_intensity_uncoupled"), dpi=DPI)
     curves = ["mesh_stiffness", "lste", "lcme"]  # one figure, only its changing parts redrawn (`curve_pictures`)
-    figures.submit(out, ("tvms.png", "lste.png", "lcme.png"), "ltca.curve_pictures", ds[curves], curves, DPI)
-    figures.submit(out, "separation.png", "ltca.plot_separation", ds[["separation", "pinion_roll"]])
-    figures.submit(out, "face_load.png", "ltca.plot_face_load", ds[face])
+    figures.submit(out, ("tvms.png", "lste.png", "lcme.png"), "ltca.draw_curve_pictures", curve_arrays(ds, curves),
+                   curves, DPI)
+    figures.submit(out, "separation.png", "ltca.draw_separation", separation_arrays(ds))
+    figures.submit(out, "face_load.png", "ltca.draw_face_load", face_load_arrays(ds))
 
 
 def _fe_tables(pair, resolution, body: bool) -> None:

@@ -51,6 +51,7 @@ def run(args) -> int:
     if args.modes is not None and not 1 <= args.modes <= 500:
         raise InputError("--modes", f"must be 1 .. 500, got {args.modes}")
     folder = out_dir(args, case, "modes")
+    import xarray  # noqa: F401  (the command needs it: imported before the figure worker forks, the worker shares it)
     with FigureJobs(enabled=not (args.no_figures or args.estimate)) as figures, \
             run_output(folder, args, {"command": "modes", "case": case.name, "case_source": case.source},
                        estimate=system_estimate(case, "modes", [torque[0] if torque else None])) as out:

@@ -3,7 +3,9 @@ computation and use both cores.
 
 ``FigureJobs()`` forks its worker at once (before the computation): it imports matplotlib and the LTCA and
 system figures (`helixdyn.figures`) while the main process computes, then draws the figures while the main
-process writes the dataset. The figures get helixdyn's style (`helixdyn.figures.style`) here, so the main
+process writes the dataset. The worker imports no more than that: a command whose figures take xarray objects
+imports xarray before it creates `FigureJobs` (the worker shares it); ``helixdyn ltca`` sends numpy arrays and
+forks before xarray is imported, so the worker's import of matplotlib overlaps the main process's of xarray. The figures get helixdyn's style (`helixdyn.figures.style`) here, so the main
 process of a command that draws only through `FigureJobs` never imports matplotlib.
 ``submit(out, name, "module.function", *args)`` draws ``helixdyn.figures.<module>.<function>(*args)`` into
 the file `name` of an `OutputFolder`'s staging folder;
@@ -36,7 +38,6 @@ def _warm() -> None:
 
     from ..figures.style import use_style
     use_style()  # this process only draws: the style is set here, and the main process never imports matplotlib
-    import xarray  # noqa: F401  (the datasets arrive pickled)
 
     from ..figures import contact_pattern, ltca, png, system  # noqa: F401
 
@@ -166,7 +167,6 @@ class FigureJobs:
         if n:
             from concurrent.futures import ProcessPoolExecutor
 
-            import xarray  # noqa: F401  (the command needs it; imported before the fork, the worker shares it)
             self._pool = ProcessPoolExecutor(n, mp_context=multiprocessing.get_context("fork"), initializer=_warm)
             for _ in range(n):  # start the workers now: their imports overlap the computation
                 self._pool.submit(os.getpid)

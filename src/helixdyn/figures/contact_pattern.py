@@ -1,6 +1,8 @@
 """The contact pattern of an LTCA: the peak load intensity over the cycle on the pinion flank (roll distance ×
 face), one panel per torque on one colour scale, as a matplotlib Figure (`plot_contact_pattern`) or as the same
-picture drawn with one panel axes (`contact_pattern_picture`, what the command line writes).
+picture drawn with one panel axes (`contact_pattern_picture`). Both draw from `pattern_arrays`, the plain
+arrays of the dataset that the pattern shows: the command line takes them in its main process and its figure
+worker draws them (`draw_pattern_picture`) without importing xarray.
 
 matplotlib is imported on first use with whatever backend the user has.
 """
@@ -31,7 +33,8 @@ def plot_contact_pattern(ds, torque=None, variable: str = "load_intensity"):
     -------
     matplotlib.figure.Figure
     """
-    torques, pattern = _pattern(ds, torque, variable)
+    arrays = pattern_arrays(ds, torque, variable)
+    torques, pattern = _pattern(arrays)
     fig = _plt().figure(figsize=pattern["figsize"])
     fig.subplots_adjust(**pattern["margins"])
     rows, cols = pattern["grid"]
@@ -40,7 +43,7 @@ def plot_contact_pattern(ds, torque=None, variable: str = "load_intensity"):
     axes = [fig.add_subplot(rows, cols, k + 1) for k in range(len(torques))]
     for k, (ax, t) in enumerate(zip(axes, torques)):
         mesh = _pattern_panel(ax, k, t, pattern)
-    _pattern_frame(fig, ds, variable, mesh, [ax.get_position() for ax in axes])
+    _pattern_frame(fig, arrays["title"], mesh, [ax.get_position() for ax in axes])
     return fig
 
 
@@ -54,10 +57,32 @@ def contact_pattern_picture(ds, torque=None, variable: str = "load_intensity", d
     -------
     numpy.ndarray
     """
+    return draw_pattern_picture(pattern_arrays(ds, torque, variable), dpi)
+
+
+def pattern_arrays(ds, torque=None, variable: str = "load_intensity") -> dict:
+    """What the contact pattern of `ds` is drawn from, as numpy arrays and plain values (no xarray): the torques
+    [N m], the variable's values per torque (torque × the dims of ``pinion_roll``) [N/m], the pinion roll distance
+    and face position of each contact point [m], the face width [m] and the title. Arguments as
+    `plot_contact_pattern`'s."""
+    torques = ds.torque.values if torque is None else np.atleast_1d(torque)
+    roll = ds.pinion_roll
+    values = ds[variable] if torque is None else ds[variable].sel(torque=torques)
+    coupling = {"coupled": ", with the system's deflection"}.get(ds.attrs.get("system_deflection"), "")
+    coupling = ", without the system's deflection" if variable.endswith("_uncoupled") else coupling
+    title = (f"Contact pattern on the pinion flank: peak load intensity over the cycle (grey: never loaded)\n"
+             f"{ds.attrs.get('case', '')}, errors: {ds.attrs.get('error_set', '')}{coupling}")
+    return {"torque": np.asarray(torques), "values": values.transpose("torque", *roll.dims).values,
+            "pinion_roll": roll.values, "face": ds.face.values, "face_width": float(ds.attrs["face_width_m"]),
+            "title": title}
+
+
+def draw_pattern_picture(arrays: dict, dpi: float | None = None):
+    """`contact_pattern_picture` of the `pattern_arrays` `arrays` (an RGBA pixel array)."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
-    torques, pattern = _pattern(ds, torque, variable)
+    torques, pattern = _pattern(arrays)
     fig = Figure(figsize=pattern["figsize"])
     fig.subplots_adjust(**pattern["margins"])
     rows, cols = pattern["grid"]
@@ -65,7 +90,7 @@ def contact_pattern_picture(ds, torque=None, variable: str = "load_intensity", d
     places = [grid[k].get_position(fig) for k in range(len(torques))]  # where add_subplot puts each panel
     ax = fig.add_axes(places[0])
     mesh = _pattern_panel(ax, 0, torques[0], pattern)
-    _pattern_frame(fig, ds, variable, mesh, places)
+    _pattern_frame(fig, arrays["title"], mesh, places)
     if dpi is not None:
         fig.set_dpi(dpi)
     canvas = FigureCanvasAgg(fig)
@@ -81,25 +106,25 @@ def contact_pattern_picture(ds, torque=None, variable: str = "load_intensity", d
     return np.asarray(canvas.buffer_rgba())
 
 
-def _pattern(ds, torque, variable: str):
-    """The torques of the contact pattern and what its panels need: the binned images [N/mm] (roll × face), the
-    cell edges [mm], the top of the colour scale, the fixed ticks, the grid, the figure size and margins."""
-    torques = ds.torque.values if torque is None else np.atleast_1d(torque)
+def _pattern(arrays: dict):
+    """The torques of the contact pattern (`pattern_arrays`) and what its panels need: the binned images [N/mm]
+    (roll × face), the cell edges [mm], the top of the colour scale, the fixed ticks, the grid, the figure size and
+    margins."""
+    torques = arrays["torque"]
     n = len(torques)
     cols = min(n, 4)
     rows = int(np.ceil(n / cols))
-    roll = ds.pinion_roll.values * 1e3  # (P, J, K)
-    face = np.broadcast_to(ds.face.values[None, None, :] * 1e3, roll.shape)
+    roll = arrays["pinion_roll"] * 1e3  # (P, J, K)
+    face = np.broadcast_to(arrays["face"][None, None, :] * 1e3, roll.shape)
     ok = np.isfinite(roll)
     # bin the flank into a regular roll × face grid and keep the peak intensity of each cell
     r_edges = np.linspace(np.nanmin(roll), np.nanmax(roll), 41)
-    f_edges = np.concatenate([[0.0], 0.5 * (ds.face.values[1:] + ds.face.values[:-1]) * 1e3,
-                              [ds.attrs["face_width_m"] * 1e3]])
+    f_edges = np.concatenate([[0.0], 0.5 * (arrays["face"][1:] + arrays["face"][:-1]) * 1e3,
+                              [arrays["face_width"] * 1e3]])
     ri = np.clip(np.digitize(roll[ok], r_edges) - 1, 0, r_edges.size - 2)
     fi = np.clip(np.digitize(face[ok], f_edges) - 1, 0, f_edges.size - 2)
-    images = [_fill_between_samples(_binned_peak(ds[variable].sel(torque=t).values[ok] * 1e-3, ri, fi,
-                                                 (r_edges.size - 1, f_edges.size - 1)))
-              for t in torques]  # N/mm
+    images = [_fill_between_samples(_binned_peak(values[ok] * 1e-3, ri, fi, (r_edges.size - 1, f_edges.size - 1)))
+              for values in arrays["values"]]  # N/mm
     top = max([float(np.nanmax(i)) for i in images if np.isfinite(i).any()] or [1.0])
     from matplotlib.ticker import MaxNLocator
     ticks = [[v for v in MaxNLocator(5).tick_values(e[0], e[-1]) if e[0] <= v <= e[-1]] for e in (f_edges, r_edges)]
@@ -130,14 +155,11 @@ def _pattern_panel(ax, k: int, t, pattern):
     return mesh
 
 
-def _pattern_frame(fig, ds, variable: str, mesh, places) -> None:
-    """The contact pattern's colour bar (of `mesh`, beside the panels at `places`) and title."""
+def _pattern_frame(fig, title: str, mesh, places) -> None:
+    """The contact pattern's colour bar (of `mesh`, beside the panels at `places`) and `title`."""
     cax = fig.add_axes((0.86, places[-1].y0, 0.015, places[0].y1 - places[-1].y0))
     fig.colorbar(mesh, cax=cax, label="peak load [N/mm]\n(one scale for all panels)")
-    coupling = {"coupled": ", with the system's deflection"}.get(ds.attrs.get("system_deflection"), "")
-    coupling = ", without the system's deflection" if variable.endswith("_uncoupled") else coupling
-    fig.suptitle(f"Contact pattern on the pinion flank: peak load intensity over the cycle (grey: never loaded)\n"
-                 f"{ds.attrs.get('case', '')}, errors: {ds.attrs.get('error_set', '')}{coupling}", fontsize=10)
+    fig.suptitle(title, fontsize=10)
 
 
 def _binned_peak(q, ri, fi, shape):

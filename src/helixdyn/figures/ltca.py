@@ -1,7 +1,10 @@
 """Figures of the LTCA: results in the layout of the paper (Figs. 5–7 and 11–13), the face load and the separation
 (the contact pattern: `helixdyn.figures.contact_pattern`).
 
-Every function takes the LTCA `xarray.Dataset` and returns a matplotlib Figure.
+Every ``plot_*`` function takes the LTCA `xarray.Dataset` and returns a matplotlib Figure. Each draws from the
+plain numpy arrays of the dataset that it shows (`curve_arrays`, `separation_arrays`, `face_load_arrays`): the
+command line takes them in its main process and its figure worker draws them (`draw_curve_pictures`,
+`draw_separation`, `draw_face_load`) without importing xarray.
 matplotlib is imported on first use with whatever backend the user has; the command line chooses a
 non-interactive one for itself.
 """
@@ -76,11 +79,26 @@ def plot_curves(ds, variable: str, ax=None):
     -------
     matplotlib.figure.Figure
     """
+    return _draw_curves(curve_arrays(ds, [variable]), variable, ax)
+
+
+def curve_arrays(ds, variables=("mesh_stiffness", "lste", "lcme")) -> dict:
+    """What `plot_curves` draws of each of `variables`, as numpy arrays and plain values (no xarray): the torques
+    [N m], the pinion angles [rad], each variable's values (torque × pinion angle, its unit), the mesh periods and
+    the case's and error set's names."""
+    return {"torque": ds.torque.values, "pinion_angle": ds.pinion_angle.values,
+            "values": {v: ds[v].transpose("torque", "pinion_angle").values for v in variables},
+            "mesh_periods": int(ds.attrs.get("mesh_periods", 1)), "case": ds.attrs.get("case", ""),
+            "error_set": ds.attrs.get("error_set", "")}
+
+
+def _draw_curves(arrays: dict, variable: str, ax=None):
+    """`plot_curves` of the `curve_arrays` `arrays`."""
     plt = _plt()
     label, scale, title = _VARS[variable]
-    deg = np.degrees(ds.pinion_angle.values)
-    periods = int(ds.attrs.get("mesh_periods", 1))
-    banded = _banded(ds)
+    deg = np.degrees(arrays["pinion_angle"])
+    periods = arrays["mesh_periods"]
+    banded = _banded(arrays)
     fig = None
     if ax is None and banded:
         fig, (ax, slow) = plt.subplots(2, 1, figsize=(8.4, 5.6), gridspec_kw={"height_ratios": [2.2, 1.0]})
@@ -89,10 +107,10 @@ def plot_curves(ds, variable: str, ax=None):
         fig, ax = plt.subplots(figsize=(8.4, 4.2))
         fig.subplots_adjust(left=0.09, right=0.80, bottom=0.13, top=0.89)
     cmap = plt.get_cmap("viridis")
-    n = ds.torque.size
+    n = arrays["torque"].size
     columns = int(ax.figure.dpi * ax.figure.get_figwidth())  # never more points than pixel columns
-    for i, t in enumerate(ds.torque.values):
-        y = ds[variable].sel(torque=t).values * scale
+    for i, (t, values) in enumerate(zip(arrays["torque"], arrays["values"][variable])):
+        y = values * scale
         colour = cmap(0.9 * i / max(n - 1, 1))
         if banded:  # the mesh periods overlaid: median and 5-95 % band at each position in the period
             per = y.reshape(periods, -1)
@@ -107,7 +125,7 @@ def plot_curves(ds, variable: str, ax=None):
             ax.plot(x, y, color=colour, lw=1.3, label=f"{t:g} N·m")
     ax.set_ylabel(label)
     ax.grid(alpha=0.3)
-    what = _what(ds, title)
+    what = _what(arrays, title)
     if banded:
         ax.set_xlabel("pinion angle within the mesh period [deg]")
         ax.set_xlim(0, x[-1])
@@ -141,14 +159,19 @@ def curve_figures(ds, variables=("mesh_stiffness", "lste", "lcme")):
     ------
     matplotlib.figure.Figure
     """
-    fig = plot_curves(ds, variables[0])
+    return _draw_curve_figures(curve_arrays(ds, variables), variables)
+
+
+def _draw_curve_figures(arrays: dict, variables):
+    """`curve_figures` of the `curve_arrays` `arrays`."""
+    fig = _draw_curves(arrays, variables[0])
     yield fig
     for variable in variables[1:]:
-        if _banded(ds):
+        if _banded(arrays):
             _plt().close(fig)
-            fig = plot_curves(ds, variable)
+            fig = _draw_curves(arrays, variable)
         else:
-            _replace_curves(fig.axes[0], ds, variable)
+            _replace_curves(fig.axes[0], arrays, variable)
         yield fig
 
 
@@ -164,13 +187,18 @@ def curve_pictures(ds, variables=("mesh_stiffness", "lste", "lcme"), dpi: float 
     ------
     numpy.ndarray
     """
+    return draw_curve_pictures(curve_arrays(ds, variables), variables, dpi)
+
+
+def draw_curve_pictures(arrays: dict, variables=("mesh_stiffness", "lste", "lcme"), dpi: float | None = None):
+    """`curve_pictures` of the `curve_arrays` `arrays` (a generator of RGBA pixel arrays)."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
 
-    figures = curve_figures(ds, variables)
+    figures = _draw_curve_figures(arrays, variables)
     fig = next(figures)
     dpi = fig.dpi if dpi is None else dpi
     try:
-        if _banded(ds):  # a new figure per variable: nothing to keep
+        if _banded(arrays):  # a new figure per variable: nothing to keep
             while True:
                 fig.set_dpi(dpi)
                 canvas = FigureCanvasAgg(fig)
@@ -203,27 +231,29 @@ def curve_pictures(ds, variables=("mesh_stiffness", "lste", "lcme"), dpi: float 
         _plt().close(fig)
 
 
-def _replace_curves(ax, ds, variable: str) -> None:
-    """Redraw `plot_curves`' axes `ax` (not banded) with the curves, y label and title of `variable`."""
+def _replace_curves(ax, arrays: dict, variable: str) -> None:
+    """Redraw `plot_curves`' axes `ax` (not banded) with the curves, y label and title of `variable` (of the
+    `curve_arrays` `arrays`)."""
     label, scale, title = _VARS[variable]
-    deg = np.degrees(ds.pinion_angle.values)
+    deg = np.degrees(arrays["pinion_angle"])
     columns = int(ax.figure.dpi * ax.figure.get_figwidth())
-    for line, t in zip(ax.lines, ds.torque.values):  # one line per torque, in plot_curves' order
-        line.set_data(*envelope(deg, ds[variable].sel(torque=t).values * scale, columns))
+    for line, values in zip(ax.lines, arrays["values"][variable]):  # one line per torque, in plot_curves' order
+        line.set_data(*envelope(deg, values * scale, columns))
     ax.set_ylabel(label)
-    ax.set_title(_cycle_title(_what(ds, title), int(ds.attrs.get("mesh_periods", 1))), fontsize=10, y=1.0)
+    ax.set_title(_cycle_title(_what(arrays, title), arrays["mesh_periods"]), fontsize=10, y=1.0)
     ax.relim()
     ax.autoscale_view(scalex=False)
 
 
-def _banded(ds) -> bool:
-    """Whether `plot_curves` draws `ds`'s mesh periods overlaid (more than `BANDED_PERIODS` of them)."""
-    periods = int(ds.attrs.get("mesh_periods", 1))
-    return periods > BANDED_PERIODS and ds.pinion_angle.size % periods == 0
+def _banded(arrays: dict) -> bool:
+    """Whether `plot_curves` draws the mesh periods of the `curve_arrays` `arrays` overlaid (more than
+    `BANDED_PERIODS` of them)."""
+    periods = arrays["mesh_periods"]
+    return periods > BANDED_PERIODS and arrays["pinion_angle"].size % periods == 0
 
 
-def _what(ds, title: str) -> str:
-    return f"{title} — {ds.attrs.get('case', '')}, errors: {ds.attrs.get('error_set', '')}"
+def _what(arrays: dict, title: str) -> str:
+    return f"{title} — {arrays['case']}, errors: {arrays['error_set']}"
 
 
 def _cycle_title(what: str, periods: int) -> str:
@@ -243,30 +273,51 @@ def plot_face_load(ds):
     -------
     matplotlib.figure.Figure
     """
+    return draw_face_load(face_load_arrays(ds))
+
+
+#: the variables of `plot_face_load` per torque: always, and of a coupled LTCA also
+FACE_LOAD = ("face_load", "face_load_factor")
+FACE_LOAD_COUPLED = ("face_load_uncoupled", "face_load_factor_uncoupled", "system_misalignment")
+
+
+def face_load_arrays(ds) -> dict:
+    """What `plot_face_load` draws, as numpy arrays and plain values (no xarray): the face positions [m], the
+    torques [N m], the face width [m], the names of the case and the error set, and the variables of `FACE_LOAD`
+    (and of a coupled LTCA `FACE_LOAD_COUPLED`) with the torque first."""
+    names = FACE_LOAD + (FACE_LOAD_COUPLED if "face_load_uncoupled" in ds else ())
+    return {"face": ds.face.values, "torque": ds.torque.values, "face_width": float(ds.attrs["face_width_m"]),
+            "case": ds.attrs.get("case", ""), "error_set": ds.attrs.get("error_set", ""),
+            **{v: ds[v].transpose("torque", ...).values for v in names}}
+
+
+def draw_face_load(arrays: dict):
+    """`plot_face_load` of the `face_load_arrays` `arrays`."""
     plt = _plt()
     fig, ax = plt.subplots(figsize=(10.0, 4.2))
     fig.subplots_adjust(left=0.08, right=0.68, bottom=0.13, top=0.87)
-    face = ds.face.values * 1e3
+    face = arrays["face"] * 1e3
     cmap = plt.get_cmap("viridis")
-    n = ds.torque.size
-    coupled = "face_load_uncoupled" in ds
-    for i, t in enumerate(ds.torque.values):
-        d, color = ds.sel(torque=t), cmap(i / max(n - 1, 1))
-        label = f"{t:g} N·m: K_Hβ {float(d.face_load_factor):.3f}"
+    n = arrays["torque"].size
+    coupled = "face_load_uncoupled" in arrays
+    for i, t in enumerate(arrays["torque"]):
+        color = cmap(i / max(n - 1, 1))
+        label = f"{t:g} N·m: K_Hβ {float(arrays['face_load_factor'][i]):.3f}"
         if coupled:
-            label += f" ({float(d.face_load_factor_uncoupled):.3f}), f {float(d.system_misalignment) * 1e6:.2f} µm"
-            ax.plot(face, d.face_load_uncoupled.values * 1e-3, color=color, ls="--", lw=1.0)
-        ax.plot(face, d.face_load.values * 1e-3, color=color, label=label)
+            label += (f" ({float(arrays['face_load_factor_uncoupled'][i]):.3f}), "
+                      f"f {float(arrays['system_misalignment'][i]) * 1e6:.2f} µm")
+            ax.plot(face, arrays["face_load_uncoupled"][i] * 1e-3, color=color, ls="--", lw=1.0)
+        ax.plot(face, arrays["face_load"][i] * 1e-3, color=color, label=label)
     ax.set_xlabel("face position from face I [mm]")
     ax.set_ylabel("load per unit face width [N/mm]")
-    ax.set_xlim(0, ds.attrs["face_width_m"] * 1e3)
+    ax.set_xlim(0, arrays["face_width"] * 1e3)
     ax.set_ylim(bottom=0)
     ax.grid(alpha=0.3)
     what = "solid: with the system's deflection, dashed: without; f: its misalignment"
     ax.legend(fontsize=7.5, title="K_Hβ with (without) the deflection" if coupled else "K_Hβ: largest over mean",
               title_fontsize=7.5, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
-    ax.set_title(f"Face load distribution (cycle average) — {ds.attrs.get('case', '')}, errors: "
-                 f"{ds.attrs.get('error_set', '')}" + (f"\n{what}" if coupled else ""), fontsize=10, y=1.0)
+    ax.set_title(f"Face load distribution (cycle average) — {arrays['case']}, errors: "
+                 f"{arrays['error_set']}" + (f"\n{what}" if coupled else ""), fontsize=10, y=1.0)
     return fig
 
 
@@ -282,14 +333,27 @@ def plot_separation(ds):
     -------
     matplotlib.figure.Figure
     """
+    return draw_separation(separation_arrays(ds))
+
+
+def separation_arrays(ds) -> dict:
+    """What `plot_separation` draws, as numpy arrays and plain values (no xarray): over the first mesh period the
+    initial separation [m] and the pinion roll distance from the start of contact [m] of each contact point
+    (pinion angle × line × face), the face positions [m] and the error set's name."""
+    n_mesh = int(round(ds.attrs["mesh_angle_rad"] / float(ds.pinion_angle[1] - ds.pinion_angle[0])))
+    sub = ds.isel(pinion_angle=slice(0, max(n_mesh, 1)))
+    return {"separation": sub.separation.values, "path": sub.pinion_roll.values - ds.attrs["pinion_roll_start_m"],
+            "face": ds.face.values, "error_set": ds.attrs.get("error_set")}
+
+
+def draw_separation(arrays: dict):
+    """`plot_separation` of the `separation_arrays` `arrays`."""
     plt = _plt()
     fig, ax = plt.subplots(figsize=(7.2, 3.8))
     fig.subplots_adjust(left=0.1, right=0.98, bottom=0.14, top=0.9)
-    n_mesh = int(round(ds.attrs["mesh_angle_rad"] / float(ds.pinion_angle[1] - ds.pinion_angle[0])))
-    sub = ds.isel(pinion_angle=slice(0, max(n_mesh, 1)))
-    path = (sub.pinion_roll.values - ds.attrs["pinion_roll_start_m"]) * 1e3
-    face = np.broadcast_to(ds.face.values[None, None, :] * 1e3, path.shape)
-    eps = sub.separation.values * 1e6
+    path = arrays["path"] * 1e3
+    face = np.broadcast_to(arrays["face"][None, None, :] * 1e3, path.shape)
+    eps = arrays["separation"] * 1e6
     ok = np.isfinite(eps)
     from matplotlib.colors import TwoSlopeNorm
 
@@ -302,6 +366,6 @@ def plot_separation(ds):
     fig.colorbar(sc, ax=ax, label="separation ε [µm] (normal; white = 0)")
     ax.set_xlabel("face position [mm]")
     ax.set_ylabel("path of contact [mm]")
-    ax.set_title(f"Initial separation on the plane of action (one mesh period), errors: {ds.attrs.get('error_set')}",
+    ax.set_title(f"Initial separation on the plane of action (one mesh period), errors: {arrays['error_set']}",
                  fontsize=10, y=1.0)
     return fig
