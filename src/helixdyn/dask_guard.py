@@ -5,11 +5,15 @@ array type), ``dask`` whenever it asks whether an array is a dask collection, an
 ``to_netcdf`` (to learn the scheduler): 0.5–1 s of a ``helixdyn ltca`` that never touches dask. No dask object
 can exist before dask has been imported, so `defer_dask` gives xarray a record of the dask module and a
 collection test that answer from what is imported *now*: "no dask" until some code (a sweep on workers)
-imports dask itself, xarray's own answers after. `netcdf_store_bytes`
+imports dask itself, xarray's own answers after. Called before xarray is imported, it imports nothing: the
+deferral is made right after xarray's own import, wherever that happens (a command imports xarray when it first
+needs it, and ``helixdyn ltca`` forks its figure worker before that). `netcdf_store_bytes`
 writes a NetCDF file through xarray's h5netcdf store without asking for the dask scheduler.
 """
 from __future__ import annotations
 
+import importlib.abc
+import importlib.util
 import io
 import sys
 
@@ -52,7 +56,52 @@ class _WhenImported:
 
 def defer_dask() -> None:
     """Stop xarray from importing dask until something else has (idempotent; no-op when xarray has already
-    looked dask up, or its internals differ from the ones this was written against)."""
+    looked dask up, or its internals differ from the ones this was written against). Before xarray is imported
+    this imports nothing: the deferral is made when xarray's import has run (`_AfterImport`)."""
+    if "xarray" in sys.modules:
+        _defer_in_xarray()
+    elif not any(isinstance(f, _AfterImport) for f in sys.meta_path):
+        sys.meta_path.insert(0, _AfterImport("xarray", _defer_in_xarray))
+
+
+class _AfterImport(importlib.abc.MetaPathFinder):
+    """A finder of ``sys.meta_path`` that finds nothing itself: on the first import of the module `name` it leaves
+    the list, lets the other finders find the module and runs `then()` right after the module has executed (before
+    the ``import`` statement returns)."""
+
+    def __init__(self, name: str, then):
+        self.name, self.then = name, then
+
+    def find_spec(self, fullname, path=None, target=None):
+        if fullname != self.name:
+            return None
+        if self in sys.meta_path:
+            sys.meta_path.remove(self)
+        spec = importlib.util.find_spec(fullname)
+        if spec is not None and spec.loader is not None and hasattr(spec.loader, "exec_module"):
+            spec.loader = _ThenLoader(spec.loader, self.then)
+        return spec
+
+
+class _ThenLoader(importlib.abc.Loader):
+    """`loader` (every attribute its own), with `then()` run after it has executed a module."""
+
+    def __init__(self, loader, then):
+        self._loader, self._then = loader, then
+
+    def create_module(self, spec):
+        return self._loader.create_module(spec)
+
+    def exec_module(self, module):
+        self._loader.exec_module(module)
+        self._then()
+
+    def __getattr__(self, name):
+        return getattr(self._loader, name)
+
+
+def _defer_in_xarray() -> None:
+    """`defer_dask` in an imported xarray."""
     try:
         from xarray.namedarray import pycompat
     except ImportError:

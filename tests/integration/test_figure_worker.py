@@ -2,6 +2,8 @@
 of one batch are drawn by the worker and a forked copy of it, every file is written, and a failure in either
 process reaches the command."""
 import os
+import subprocess
+import sys
 
 import pytest
 
@@ -72,3 +74,34 @@ def test_a_refused_ltca_starts_no_figure_worker(tmp_path, monkeypatch, capsys, f
     assert field in capsys.readouterr().err
     assert started == []
     assert [p.name for p in tmp_path.iterdir()] == ["a file"]  # nothing written either
+
+
+FORK_PROBE = """
+import pickle, sys
+from helixdyn import cli
+from helixdyn.commands import render
+forked, payloads = [], []
+init, submit = render.FigureJobs.__init__, render.FigureJobs.submit
+def recorded_init(self, *args, **kwargs):
+    forked.append("xarray" in sys.modules)
+    init(self, *args, **kwargs)
+def recorded_submit(self, out, name, plot, *args, **kwargs):
+    payloads.append(pickle.dumps((args, kwargs)))
+    submit(self, out, name, plot, *args, **kwargs)
+render.FigureJobs.__init__, render.FigureJobs.submit = recorded_init, recorded_submit
+code = cli.main(["ltca", "--torque", "500", "2500", "--positions", "4", "--points", "8", "--out", sys.argv[1]])
+print(code, forked, len(payloads), any(b"xarray" in p or b"pandas" in p for p in payloads))
+"""
+
+
+def test_ltca_forks_its_worker_before_xarray_and_sends_it_plain_arrays(tmp_path):
+    """`helixdyn ltca` forks the figure worker before xarray is imported (the worker's import of matplotlib
+    overlaps the main process's of xarray) and sends it no xarray object, which would make the worker import
+    xarray itself to unpickle it: the four jobs (six figures) pickle as numpy arrays and plain values."""
+    env = dict(os.environ, HELIXDYN_CACHE=str(tmp_path / "cache"))
+    out = subprocess.run([sys.executable, "-c", FORK_PROBE, str(tmp_path / "out")], capture_output=True, text=True,
+                         timeout=300, env=env)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.split()[-4:] == ["0", "[False]", "4", "False"]
+    names = sorted(p.name for p in (tmp_path / "out").rglob("*.png"))
+    assert names == ["contact_pattern.png", "face_load.png", "lcme.png", "lste.png", "separation.png", "tvms.png"]

@@ -42,6 +42,7 @@ FAKE_PINT = """
 import sys
 from helixdyn.dask_guard import defer_dask
 defer_dask()
+print("xarray" in sys.modules)
 import numpy as np
 import xarray as xr
 ds = xr.Dataset({"a": ("x", np.arange(3.0))}, coords={"x": np.arange(3)})
@@ -52,11 +53,12 @@ print("pint" in sys.modules, "dask" in sys.modules)
 def test_an_installed_pint_is_not_imported_by_building_a_dataset(tmp_path):
     """xarray looks up every duck-array module it knows when it builds an index; pint imports dask itself, so a
     user with pint installed (ROSS needs it) paid dask's import in `helixdyn ltca`. A stand-in pint on the path
-    (its import is recorded) shows that building a Dataset after `defer_dask` imports neither."""
+    (its import is recorded) shows that building a Dataset after `defer_dask` imports neither; `defer_dask`, called
+    before xarray's import, imports no xarray itself (the deferral is made when xarray is imported)."""
     fake = tmp_path / "site" / "pint"
     fake.mkdir(parents=True)
     (fake / "__init__.py").write_text("__version__ = '0.25'\nclass Quantity: pass\n")
     env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(tmp_path / "site"), os.environ.get("PYTHONPATH", "")]))
     out = subprocess.run([sys.executable, "-c", FAKE_PINT], capture_output=True, text=True, timeout=120, env=env)
     assert out.returncode == 0, out.stderr
-    assert out.stdout.split() == ["False", "False"]
+    assert out.stdout.split() == ["False", "False", "False"]
