@@ -12,7 +12,6 @@ writes a NetCDF file through xarray's h5netcdf store without asking for the dask
 """
 from __future__ import annotations
 
-import importlib.abc
 import importlib.util
 import io
 import sys
@@ -64,7 +63,7 @@ def defer_dask() -> None:
         sys.meta_path.insert(0, _AfterImport("xarray", _defer_in_xarray))
 
 
-class _AfterImport(importlib.abc.MetaPathFinder):
+class _AfterImport:
     """A finder of ``sys.meta_path`` that finds nothing itself: on the first import of the module `name` it leaves
     the list, lets the other finders find the module and runs `then()` right after the module has executed (before
     the ``import`` statement returns)."""
@@ -83,8 +82,9 @@ class _AfterImport(importlib.abc.MetaPathFinder):
         return spec
 
 
-class _ThenLoader(importlib.abc.Loader):
-    """`loader` (every attribute its own), with `then()` run after it has executed a module."""
+class _ThenLoader:
+    """`loader` (every attribute its own), with `then()` run after it has executed a module. (Neither class
+    derives from `importlib.abc`, whose import costs each command ~15 ms: the import system asks for the methods.)"""
 
     def __init__(self, loader, then):
         self._loader, self._then = loader, then
