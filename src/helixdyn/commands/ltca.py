@@ -85,6 +85,10 @@ def run(args) -> int:
         # the folder is claimed and the budget checked (--estimate has stopped above): the figure worker forks
         # now, before the LTCA's heavy imports (xarray, scipy), which its import of matplotlib overlaps
         with FigureJobs(enabled=not args.no_figures) as figures:
+            # xarray first (the worker, forked without it, imports matplotlib meanwhile): imported after scipy
+            # and the LTCA's set-up instead, as the LTCA's first use would, the process took ~7700 more page
+            # faults (getrusage ru_minflt) and ~0.05 s more CPU, with or without figures
+            import xarray  # noqa: F401
             _run(args, out, figures, case, pair, errors, torques, model)
     print(f"results written to {folder}/ (ltca.nc, summary.csv{'' if args.no_figures else ', figures'})")
     return 0
@@ -148,7 +152,8 @@ def _run(args, out, figures, case, pair, errors, torques, model) -> None:
         print(f"coupled to the system's deflection: {', '.join(str(int(i)) for i in ds.coupling_iterations)} "
               f"LTCA iterations per torque (tolerance {ds.attrs['coupling_tolerance_m'] * 1e6:g} um); "
               f"ISO 6336-1 method C: {ds.attrs['iso_method_c']}")
-    _submit_figures(figures, out, ds, coupled)
+    if figures.enabled:  # --no-figures: not even the figures' arrays
+        _submit_figures(figures, out, ds, coupled)
     figures.start()  # drawn while the dataset is written
     from ..ltca_file import compact_encoding, select_fields
     stored = select_fields(ds, args.fields)
