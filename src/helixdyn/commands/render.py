@@ -5,8 +5,9 @@ computation and use both cores.
 system figures (`helixdyn.figures`) while the main process computes, then draws the figures while the main
 process writes the dataset. The worker imports no more than that: a command whose figures take xarray objects
 imports xarray before it creates `FigureJobs` (the worker shares it); ``helixdyn ltca`` sends numpy arrays and
-forks before xarray is imported, so the worker's import of matplotlib overlaps the main process's of xarray. The figures get helixdyn's style (`helixdyn.figures.style`) here, so the main
-process of a command that draws only through `FigureJobs` never imports matplotlib.
+forks before xarray is imported, so the worker's import of matplotlib overlaps the main process's of xarray.
+The figures get helixdyn's style (`helixdyn.figures.style`) here, so the main process of a command that draws
+only through `FigureJobs` never imports matplotlib.
 ``submit(out, name, "module.function", *args)`` draws ``helixdyn.figures.<module>.<function>(*args)`` into
 the file `name` of an `OutputFolder`'s staging folder;
 ``start()`` sends the figures submitted so far to the worker, which draws them split between itself and a forked
