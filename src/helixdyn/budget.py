@@ -284,9 +284,13 @@ def sweep_cost(case, speeds: int, torques: int, mesh: str = "linear", workers: i
     samples = max(64 * int(mesh_periods), 2 * h + 2)  # `sweep_point.sample_count`
     per_block = min(speeds, 16)  # speeds in one block (the sweep's default block_speeds)
     block = per_block * ((h + 1) * 16.0 * 30 + samples * 8.0 * 8)  # receptances, records of a block of speeds
-    from .dynamics.mesh_balance import SWEEP_DENSE_HARMONICS
-    dense = h <= SWEEP_DENSE_HARMONICS
-    balance = per_block * 48.0 * (2 * h + 1) ** 2 if dense else balance_cost(h).memory - BASE_MEMORY
+    from .dynamics.mesh_balance import DENSE_HARMONICS, SWEEP_DENSE_HARMONICS, lockstep_memory
+    if h <= SWEEP_DENSE_HARMONICS:  # the block's dense balances at once
+        balance = per_block * 48.0 * (2 * h + 1) ** 2
+    elif h <= DENSE_HARMONICS:  # dense, one speed at a time
+        balance = balance_cost(h).memory - BASE_MEMORY
+    else:  # iterative, the block's balances in lockstep
+        balance = lockstep_memory(h, per_block)
     poles = 2 * 16.0 * h * 2 * n if state_space_pays(n, h) else 0.0  # 1/(iω − μ) and its operand, complex
     points = (math.ceil(case.pair.total_contact_ratio) + 1) * case.ltca.model.points_per_line
     positions = int(cycle_samples or 64)

@@ -233,6 +233,29 @@ def test_the_counted_memory_bounds_the_balance(monkeypatch, harmonics, periods):
     assert peak <= counted <= 3 * peak, (peak, counted)
 
 
+@pytest.mark.parametrize("periods, blocks", [(11, False), (41, True)])
+def test_the_counted_memory_bounds_a_lockstep_batch(periods, blocks):
+    """`lockstep_memory` (what the sweep's estimate counts for a block of speeds) holds the traced peak of eight
+    balances solved in lockstep, within a factor 3, with and without the block preconditioner; the batch holds
+    more than the one balance `balance_memory` counts."""
+    H, S = 1000, 8
+    s = system(periods, harmonics=H)
+    kappa, ke = excitation_harmonics(s.mesh, H)
+    if blocks:  # κ on the multiples of the cycle's mesh periods: classes of 2H/41 < MOST_BLOCK harmonics
+        kappa = mesh_periodic(kappa, H, periods)
+    n = np.arange(H + 1)
+    g = np.array([1.0 / (K * (1 - (n / periods / ratio) ** 2 + 0.05j)) for ratio in np.linspace(0.5, 3.0, S)])
+    g[:, 0] = 1.0 / K
+    assert (mesh_balance._preconditioner(mesh_balance._two_sided(g[0]), kappa, H) is None) == (not blocks)
+    tracemalloc.start()
+    mesh_balance.solve_iterative(g, kappa, ke[H:], 1e-5)
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    counted = mesh_balance.lockstep_memory(H, S)
+    assert peak <= counted <= 3 * peak, (peak, counted)
+    assert peak > mesh_balance.balance_memory(H), peak
+
+
 @pytest.mark.parametrize("speed_rpm", [3000.0, 5000.0])
 def test_the_iterative_balance_equals_the_dense_one_on_the_fe_system(monkeypatch, case, ltca_long, speed_rpm):
     """yuan2018 with its long-term errors (one revolution, 20 mesh periods) on the full gear-shaft-bearing model."""

@@ -28,7 +28,7 @@ from ..errors import ConvergenceError
 from ..threads import single_blas_thread
 
 __all__ = ["solve_balance", "solve_dense", "solve_iterative", "real_parts",
-           "balance_memory", "balance_seconds", "DENSE_HARMONICS", "SWEEP_DENSE_HARMONICS",
+           "balance_memory", "lockstep_memory", "balance_seconds", "DENSE_HARMONICS", "SWEEP_DENSE_HARMONICS",
            "TOLERANCE"]
 
 #: the largest H solved by the dense reference (≈ 150 (H+1)² bytes: 0.1 GB at H = 800)
@@ -86,9 +86,26 @@ def balance_memory(harmonics: int) -> float:
     h = int(harmonics) + 1
     if h - 1 <= DENSE_HARMONICS:
         return 150.0 * h * h
-    # the real Krylov basis, FFT work arrays, the preconditioner's blocks and their inverses (complex) counted at
-    # half the largest allowed (a factor 2)
+    return _iterative_bytes(h)
+
+
+def _iterative_bytes(h: int) -> float:
+    """Bytes of one iterative balance of h = H + 1 harmonics: the real Krylov basis, FFT work arrays, the
+    preconditioner's blocks and their inverses (complex) counted at half the largest allowed (a factor 2)."""
     return 8.0 * (2 * h) * (RESTART + 21 + 2 * MOST_BLOCK)
+
+
+def lockstep_memory(harmonics: int, systems: int) -> float:
+    """Peak bytes of `solve_iterative` for ``systems`` balances at H harmonics: each balance of a lockstep batch
+    (at most `LOCKSTEP_BYTES` of GMRES bases) holds what one iterative balance holds (its basis, work arrays and
+    preconditioner's blocks, as `balance_memory` counts them)."""
+    h = int(harmonics) + 1
+    return _iterative_bytes(h) * min(max(int(systems), 1), _lockstep_batch(h))
+
+
+def _lockstep_batch(h: int) -> int:
+    """Balances of h = H + 1 harmonics that `solve_iterative` runs in lockstep at a time."""
+    return max(1, LOCKSTEP_BYTES // (8 * 2 * h * (RESTART + 1)))
 
 
 def balance_seconds(harmonics: int, flop_seconds: float) -> float:
@@ -218,7 +235,7 @@ def solve_iterative(g, kappa, forcing, static_delta):
     g = np.atleast_2d(g)
     S, h = g.shape
     H = h - 1
-    chunk = max(1, LOCKSTEP_BYTES // (8 * 2 * h * (RESTART + 1)))
+    chunk = _lockstep_batch(h)
     if S > chunk:
         parts = [solve_iterative(g[i:i + chunk], kappa, forcing, static_delta) for i in range(0, S, chunk)]
         return tuple(np.concatenate(x) for x in zip(*parts))
