@@ -177,15 +177,12 @@ def pair_row(flops):
 
 def _modes_below(ctx, speed_rpm):
     """(modes of the context's (K̄, M) below the frequency of its top harmonic H at ``speed_rpm``, all modes): how
-    much of the model a modal basis that resolves every harmonic must keep."""
-    import scipy.sparse as sp
-
-    from helixdyn.dynamics.reduced import modal_basis
-    shape = (ctx.n, ctx.n)
-    basis = modal_basis(*(sp.csc_matrix((d, ctx.indices, ctx.indptr), shape=shape)
-                          for d in (ctx.k_data, ctx.m_data, ctx.c_data, ctx.g_data)), ctx.V, ctx.out_dofs)
+    much of the model a modal basis that resolves every harmonic must keep. From the modes the context keeps for
+    its poles (`sweep_point.build_context`: a long cycle's H pays for them)."""
+    if ctx.modal is None:
+        raise RuntimeError("the pair's context keeps no modal basis (reduced.state_space_pays changed?)")
     top = ctx.harmonics * ctx.order * speed_rpm * 2.0 * np.pi / 60.0  # [rad/s]
-    return int(np.sum(basis.eigenvalues < top * top)), basis.eigenvalues.size
+    return int(np.sum(ctx.modal.eigenvalues < top * top)), ctx.modal.eigenvalues.size
 
 
 def newmark_checked_row(system, flops):

@@ -50,8 +50,8 @@ def _warm() -> None:
 def _render(plot: str, args: tuple, kwargs: dict, path, dpi: int):
     """Draw `plot` into `path`; a list of paths takes the figures of a plot function that yields one per path
     (as `helixdyn.figures.ltca.curve_figures` does), each saved before the next is drawn, or the RGBA pixel arrays
-    (`helixdyn.figures.ltca.curve_pictures`, `helixdyn.figures.contact_pattern.contact_pattern_picture`), written
-    as PNG."""
+    (`helixdyn.figures.ltca.draw_curve_pictures`, `helixdyn.figures.contact_pattern.draw_pattern_picture`),
+    written as PNG."""
     import importlib
     import inspect
 

@@ -256,7 +256,8 @@ def solve_iterative(g, kappa, forcing, static_delta):
         y[:, 0] = y[:, 0].real  # row Im 0 dropped, as the dense reference does (Im u_0 stays 0)
         return y.view(float)
 
-    blocks = [_preconditioner(_two_sided(gi), kappa, H) for gi in g]
+    classes = _classes(kappa, H)  # κ's part, once for the batch
+    blocks = [_preconditioner(_two_sided(gi), kappa, H, classes) for gi in g]
     M = None
     if blocks[0] is not None:  # the classes depend on κ alone: all or none
         def M(v, rows):
@@ -359,9 +360,10 @@ def _period(kappa, H) -> int:
     return int(np.gcd.reduce(np.flatnonzero(amp >= 0.1 * amp.max()) + 1))
 
 
-def _preconditioner(g2, kappa, H):
-    """The exact inverse of I + diag(g) T_P, T_P the Toeplitz operator of κ on the multiples of P only: a batched
-    dense solve per residue class n mod P (None when the classes are larger than `MOST_BLOCK`)."""
+def _classes(kappa, H):
+    """What the block preconditioner of κ takes from κ alone, the same for every receptance (`_preconditioner`):
+    the residue classes' two-sided positions, their validity, the Toeplitz block κ_{(i−j)P} and the scatter
+    index; None when the classes are larger than `MOST_BLOCK`."""
     P = _period(kappa, H)
     N = 2 * H + 1
     L = -(-N // P)
@@ -374,6 +376,20 @@ def _preconditioner(g2, kappa, H):
     j = np.arange(L)
     lag = (j[:, None] - j[None, :]) * P  # κ_{(i−j)P}
     Tk = np.where(np.abs(lag) <= 2 * H, kappa[np.clip(lag + 2 * H, 0, 4 * H)], 0.0)
+    return cls, valid, Tk, np.where(valid, cls, N)
+
+
+def _preconditioner(g2, kappa, H, classes=False):
+    """The exact inverse of I + diag(g) T_P, T_P the Toeplitz operator of κ on the multiples of P only: a batched
+    dense solve per residue class n mod P (None when the classes are larger than `MOST_BLOCK`); ``classes``:
+    `_classes` of κ when the caller made them once for several receptances."""
+    classes = _classes(kappa, H) if classes is False else classes
+    if classes is None:
+        return None
+    cls, valid, Tk, flat = classes
+    N = 2 * H + 1
+    L = Tk.shape[0]
+    j = np.arange(L)
     gc = np.where(valid, g2[np.clip(cls, 0, N - 1)], 0.0)
     B = gc[:, :, None] * Tk[None]
     B[:, j, j] += 1.0
@@ -381,7 +397,6 @@ def _preconditioner(g2, kappa, H):
     B *= valid[:, None, :] | np.eye(L, dtype=bool)[None]
     with single_blas_thread():
         inverse = np.linalg.inv(B)
-    flat = np.where(valid, cls, N)
 
     def apply(v):
         w = np.append(v, 0.0)[flat]
